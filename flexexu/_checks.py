@@ -1,0 +1,39 @@
+"""Input checks shared by the parameter dataclasses (ValueError naming field, value, rule)."""
+
+from __future__ import annotations
+
+import math
+
+__all__ = ["require_positive", "require_nonnegative", "require_finite", "require_int_at_least"]
+
+
+def require_finite(name: str, value: float) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} = {value!r} is not a number") from None
+    if not math.isfinite(v):
+        raise ValueError(f"{name} = {value!r} must be finite")
+    return v
+
+
+def require_positive(name: str, value: float) -> float:
+    v = require_finite(name, value)
+    if v <= 0.0:
+        raise ValueError(f"{name} = {value!r} must be > 0")
+    return v
+
+
+def require_nonnegative(name: str, value: float) -> float:
+    v = require_finite(name, value)
+    if v < 0.0:
+        raise ValueError(f"{name} = {value!r} must be >= 0")
+    return v
+
+
+def require_int_at_least(name: str, value: int, minimum: int) -> int:
+    if isinstance(value, bool) or int(value) != value:
+        raise ValueError(f"{name} = {value!r} must be an integer >= {minimum}")
+    if value < minimum:
+        raise ValueError(f"{name} = {value!r} must be an integer >= {minimum}")
+    return int(value)
