@@ -86,7 +86,7 @@ def link_modes(
     count : int
         Number of lowest bending modes wanted (>= 1). FEM/ANCF return at most 2·elements.
     elements : int
-        Elements (fem, ancf), >= 1.
+        Elements (fem, ancf), >= 1 (checked for every method).
 
     Returns
     -------
@@ -96,11 +96,11 @@ def link_modes(
     count = require_int_at_least("count", count, 1)
     if method not in METHODS:
         raise ValueError(f"method = {method!r} is unknown; allowed: {', '.join(METHODS)}")
+    elements = require_int_at_least("elements", elements, 1)
     if method == "amm":
         from flexexu.amm import amm_modes
 
         return amm_modes(beam, tip, count)
-    elements = require_int_at_least("elements", elements, 1)
     if method == "fem":
         from flexexu.fem import fem_link_modes
 

@@ -1,0 +1,109 @@
+"""Command-line interface: ``flexexu modes | run | calibrate | validate | bench``.
+
+Bad input ends with exit code 2 and one line on stderr naming the parameter; a failed
+solve ends with exit code 1 and says so. Nothing needs a display.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+__all__ = ["main", "UsageError"]
+
+
+class UsageError(ValueError):
+    """Bad command-line input (exit code 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports an error as one line and exit code 2 (no usage dump)."""
+
+    def error(self, message: str):  # noqa: D401 - argparse API
+        raise UsageError(message)
+
+
+def _print_table(headers: list[str], rows: list[list[str]]) -> None:
+    widths = [max(len(h), *(len(r[i]) for r in rows)) if rows else len(h) for i, h in enumerate(headers)]
+    print("  ".join(h.rjust(w) for h, w in zip(headers, widths)))
+    for r in rows:
+        print("  ".join(c.rjust(w) for c, w in zip(r, widths)))
+
+
+def _cmd_modes(args: argparse.Namespace) -> int:
+    from flexexu.beam import BeamProperties, TipBody
+    from flexexu.modal import link_modes
+
+    missing = [n for n in ("length", "rhoA", "EI") if getattr(args, n) is None]
+    if missing:
+        raise UsageError(f"--{missing[0]} is required for a single-link modal analysis")
+    beam = BeamProperties(length=args.length, rhoA=args.rhoA, EI=args.EI, EA=args.EA)
+    tip = TipBody(mass=args.tip_mass, inertia=args.tip_inertia, first_moment=args.tip_moment)
+    result = link_modes(beam, tip, method=args.method, count=args.count, elements=args.elements)
+    if args.plot:
+        from flexexu.plotting import plot_modal_result
+
+        plot_modal_result(result, args.plot, title=f"Clamped link, {args.method}: "
+                          f"l={beam.length} m, ρA={beam.rhoA} kg/m, EI={beam.EI} N m²")
+    if args.json:
+        print(json.dumps(result.to_dict(), indent=2))
+        return 0
+    headers = ["mode"] + (["beta"] if result.beta is not None else []) + ["omega [rad/s]", "f [Hz]"]
+    rows = []
+    for i, (w, f) in enumerate(zip(result.omega_rad_s, result.frequency_hz)):
+        row = [str(i + 1)]
+        if result.beta is not None:
+            row.append(f"{result.beta[i]:.6f}")
+        rows += [row + [f"{w:.6g}", f"{f:.6g}"]]
+    desc = {"amm": "assumed modes (exact frequency equation)", "fem": "Hermite cubic FEM",
+            "ancf": "Exudyn ANCFCable2D"}[args.method]
+    extra = f", {result.elements} elements" if result.elements else ""
+    print(f"# {desc}{extra}; tip: Mp={tip.mass} kg, Jp={tip.inertia} kg m², MDp={tip.first_moment} kg m")
+    _print_table(headers, rows)
+    if args.plot:
+        print(f"# plot written to {args.plot}")
+    return 0
+
+
+def _build_parser() -> _Parser:
+    p = _Parser(prog="flexexu", description="Flexible-link manipulators on Exudyn, validated.")
+    sub = p.add_subparsers(dest="command", parser_class=_Parser)
+    sub.required = True
+
+    m = sub.add_parser("modes", help="natural frequencies of a clamped link with a tip body")
+    m.add_argument("--length", type=float, help="link length l [m] (> 0)")
+    m.add_argument("--rhoA", type=float, help="mass per length ρA [kg/m] (> 0)")
+    m.add_argument("--EI", type=float, help="bending stiffness EI [N m²] (> 0)")
+    m.add_argument("--EA", type=float, default=1.0e7, help="axial stiffness EA [N] (ancf only)")
+    m.add_argument("--tip-mass", type=float, default=0.0, help="tip mass Mp [kg] (>= 0)")
+    m.add_argument("--tip-inertia", type=float, default=0.0,
+                   help="tip rotary inertia Jp about the beam end [kg m²] (>= 0)")
+    m.add_argument("--tip-moment", type=float, default=0.0,
+                   help="tip first moment MDp about the beam end [kg m] (MDp² <= Mp·Jp)")
+    m.add_argument("--method", default="amm", help="amm | fem | ancf (default amm)")
+    m.add_argument("--elements", type=int, default=8, help="elements (fem, ancf; >= 1)")
+    m.add_argument("--count", type=int, default=4, help="number of modes (>= 1)")
+    m.add_argument("--json", action="store_true", help="print one JSON object")
+    m.add_argument("--plot", type=Path, help="write a PNG of frequencies and mode shapes")
+    m.set_defaults(func=_cmd_modes)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the CLI; returns the exit code (0 ok, 1 failed solve, 2 bad input)."""
+    parser = _build_parser()
+    try:
+        args = parser.parse_args(argv)
+        return int(args.func(args) or 0)
+    except ValueError as exc:  # UsageError is a ValueError: bad input
+        print(f"flexexu: error: {exc}", file=sys.stderr)
+        return 2
+    except RuntimeError as exc:
+        print(f"flexexu: failed: {exc}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
