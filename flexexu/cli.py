@@ -67,6 +67,16 @@ def _cmd_modes(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from flexexu.validation import run_suite
+
+    summary = run_suite(args.out, quick=args.quick, only=args.only, suite_dir=args.suite_dir)
+    print(f"validation {'passed' if summary['passed'] else 'FAILED'}: {summary['n_checks']} checks, "
+          f"{summary['n_failed']} failed, {summary['n_comparisons']} comparisons; "
+          f"report: {Path(args.out) / 'report.html'}")
+    return 0 if summary["passed"] else 1
+
+
 def _build_parser() -> _Parser:
     p = _Parser(prog="flexexu", description="Flexible-link manipulators on Exudyn, validated.")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
@@ -88,6 +98,13 @@ def _build_parser() -> _Parser:
     m.add_argument("--json", action="store_true", help="print one JSON object")
     m.add_argument("--plot", type=Path, help="write a PNG of frequencies and mode shapes")
     m.set_defaults(func=_cmd_modes)
+
+    v = sub.add_parser("validate", help="run the cross-check suite and write the report")
+    v.add_argument("--out", type=Path, required=True, help="output folder for the report")
+    v.add_argument("--quick", action="store_true", help="the quick subset (CI)")
+    v.add_argument("--only", nargs="+", help="run only these studies (by name)")
+    v.add_argument("--suite-dir", type=Path, help="folder of validation/check_*.py files")
+    v.set_defaults(func=_cmd_validate)
     return p
 
 
