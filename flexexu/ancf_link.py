@@ -71,16 +71,21 @@ from exudyn.itemInterface import (
     RigidBody2D,
 )
 
-from flexexu._checks import require_finite, require_int_at_least, require_nonnegative, require_positive
+from flexexu._checks import (
+    require_finite,
+    require_int_at_least,
+    require_nonnegative,
+    require_positive,
+)
 from flexexu.beam import BeamProperties, TipBody
 from flexexu.modal import ModalResult
 
 __all__ = [
+    "BENDING_SHARE_THRESHOLD",
     "HubSpec",
     "LinkHandles",
-    "build_link",
     "ancf_link_modes",
-    "BENDING_SHARE_THRESHOLD",
+    "build_link",
 ]
 
 #: Transverse share (see module docstring) at and above which a mode counts as bending.
@@ -210,10 +215,10 @@ def build_link(
     LinkHandles
     """
     if not isinstance(beam, BeamProperties):
-        raise ValueError(f"beam = {beam!r} must be a flexexu.beam.BeamProperties")
+        raise ValueError(f"beam = {beam!r} must be a flexexu.beam.BeamProperties")  # noqa: TRY004 (project: ValueError)
     tip = TipBody() if tip is None else tip
     if not isinstance(tip, TipBody):
-        raise ValueError(f"tip = {tip!r} must be a flexexu.beam.TipBody or None")
+        raise ValueError(f"tip = {tip!r} must be a flexexu.beam.TipBody or None")  # noqa: TRY004
     if hub is not None and not isinstance(hub, HubSpec):
         raise ValueError(f"hub = {hub!r} must be a flexexu.ancf_link.HubSpec or None")
     elements = require_int_at_least("elements", elements, 1)
@@ -240,12 +245,20 @@ def build_link(
     ground = mbs.AddObject(ObjectGround(referencePosition=[0.0, 0.0, 0.0]))
     hub_items: dict = {}
     if hub is None:
-        base_marker = mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0]))
+        base_marker = mbs.AddMarker(
+            MarkerBodyRigid(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0])
+        )
     else:
         hub_node = mbs.AddNode(NodeRigidBody2D(referenceCoordinates=[0.0, 0.0, 0.0]))
-        hub_body = mbs.AddObject(RigidBody2D(nodeNumber=hub_node, mass=hub.mass, inertia=hub.inertia))
-        m_ground_pos = mbs.AddMarker(MarkerBodyPosition(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0]))
-        m_hub_pos = mbs.AddMarker(MarkerBodyPosition(bodyNumber=hub_body, localPosition=[0.0, 0.0, 0.0]))
+        hub_body = mbs.AddObject(
+            RigidBody2D(nodeNumber=hub_node, mass=hub.mass, inertia=hub.inertia)
+        )
+        m_ground_pos = mbs.AddMarker(
+            MarkerBodyPosition(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0])
+        )
+        m_hub_pos = mbs.AddMarker(
+            MarkerBodyPosition(bodyNumber=hub_body, localPosition=[0.0, 0.0, 0.0])
+        )
         hub_pin = mbs.AddObject(RevoluteJoint2D(markerNumbers=[m_ground_pos, m_hub_pos]))
         ground_node = mbs.AddNode(NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
         m_ground_coord = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground_node, coordinate=0))
@@ -260,17 +273,21 @@ def build_link(
                 offset=hub.rest_angle,
             )
         )
-        base_marker = mbs.AddMarker(MarkerBodyRigid(bodyNumber=hub_body, localPosition=[0.0, 0.0, 0.0]))
-        hub_items = dict(
-            hub_node=hub_node,
-            hub_body=hub_body,
-            hub_pin=hub_pin,
-            hub_spring=hub_spring,
-            hub_rotation_marker=m_hub_rot,
+        base_marker = mbs.AddMarker(
+            MarkerBodyRigid(bodyNumber=hub_body, localPosition=[0.0, 0.0, 0.0])
         )
+        hub_items = {
+            "hub_node": hub_node,
+            "hub_body": hub_body,
+            "hub_pin": hub_pin,
+            "hub_spring": hub_spring,
+            "hub_rotation_marker": m_hub_rot,
+        }
 
     root_marker = mbs.AddMarker(MarkerNodeRigid(nodeNumber=nodes[0]))
-    root_clamp = mbs.AddObject(GenericJoint(markerNumbers=[base_marker, root_marker], constrainedAxes=_CLAMP_AXES))
+    root_clamp = mbs.AddObject(
+        GenericJoint(markerNumbers=[base_marker, root_marker], constrainedAxes=_CLAMP_AXES)
+    )
     tip_marker = mbs.AddMarker(MarkerNodeRigid(nodeNumber=nodes[-1]))
 
     tip_items: dict = {}
@@ -279,8 +296,10 @@ def build_link(
         tip_node = mbs.AddNode(NodeRigidBody2D(referenceCoordinates=[length + c, 0.0, 0.0]))
         tip_body = mbs.AddObject(RigidBody2D(nodeNumber=tip_node, mass=mass, inertia=inertia_cm))
         m_body = mbs.AddMarker(MarkerBodyRigid(bodyNumber=tip_body, localPosition=[-c, 0.0, 0.0]))
-        tip_clamp = mbs.AddObject(GenericJoint(markerNumbers=[tip_marker, m_body], constrainedAxes=_CLAMP_AXES))
-        tip_items = dict(tip_node=tip_node, tip_body=tip_body, tip_clamp=tip_clamp)
+        tip_clamp = mbs.AddObject(
+            GenericJoint(markerNumbers=[tip_marker, m_body], constrainedAxes=_CLAMP_AXES)
+        )
+        tip_items = {"tip_node": tip_node, "tip_body": tip_body, "tip_clamp": tip_clamp}
 
     return LinkHandles(
         nodes=nodes,
@@ -357,7 +376,9 @@ def ancf_link_modes(
     mbs.Assemble()
 
     t0 = time.perf_counter()
-    lam, vectors = mbs.ComputeODE2Eigenvalues(simulationSettings=_quiet_settings(), useAbsoluteValues=False)
+    lam, vectors = mbs.ComputeODE2Eigenvalues(
+        simulationSettings=_quiet_settings(), useAbsoluteValues=False
+    )
     solve_s = time.perf_counter() - t0
     lam = np.asarray(lam, dtype=float)
     vectors = np.asarray(vectors, dtype=float)
