@@ -48,8 +48,8 @@ Numerical design (why it is done this way)
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 from numpy.polynomial.legendre import leggauss
@@ -61,16 +61,16 @@ from flexexu.beam import BeamProperties, TipBody
 from flexexu.modal import ModalResult
 
 __all__ = [
+    "ClampedMassModes",
+    "RootCoalescenceError",
+    "RootTrajectory",
+    "amm_modes",
+    "clamped_clamped_roots",
+    "clamped_mass_roots",
     "frequency_function",
     "frequency_function_partials",
-    "root_count_below",
-    "clamped_mass_roots",
-    "clamped_clamped_roots",
-    "ClampedMassModes",
-    "amm_modes",
-    "RootTrajectory",
-    "RootCoalescenceError",
     "integrate_roots",
+    "root_count_below",
 ]
 
 _SERIES_LIMIT = 1.0  # below this |β| the trig–hyperbolic products come from power series
@@ -289,7 +289,7 @@ def clamped_clamped_roots(count: int) -> np.ndarray:
     """First ``count`` positive roots of cos β cosh β = 1 (clamped–clamped beam), one in
     each interval [kπ, (k+1)π], k >= 1 (4.730041, 7.853205, ...)."""
     count = require_int_at_least("count", count, 1)
-    h = lambda x: float(_sech(np.asarray(x)) - math.cos(x))  # noqa: E731
+    h = lambda x: float(_sech(np.asarray(x)) - math.cos(x))
     return np.array([brentq(h, k * math.pi, (k + 1) * math.pi, xtol=1e-15, rtol=1e-15)
                      for k in range(1, count + 1)])
 
@@ -343,7 +343,7 @@ def clamped_mass_roots(count: int, M: float = 0.0, J: float = 0.0, D: float = 0.
     grid_per_pi = require_int_at_least("grid_per_pi", grid_per_pi, 1)
     f = _scaled_f_scalar(M, J, D)
     fb = _scaled_fb_scalar(M, J, D)
-    nb = lambda x: int(root_count_below(x, M, J, D))  # noqa: E731
+    nb = lambda x: int(root_count_below(x, M, J, D))
 
     # Rayleigh: an added (PSD) tip mass lowers every frequency, so β_count <= the clamped-free
     # root, which is below (count − 1/2)π + 0.31.
@@ -463,10 +463,10 @@ class ClampedMassModes:
 
     def __init__(self, beam: BeamProperties, tip: TipBody | None, count: int) -> None:
         if not isinstance(beam, BeamProperties):
-            raise ValueError(f"beam = {beam!r} must be a BeamProperties")
+            raise TypeError(f"beam = {beam!r} must be a BeamProperties")
         tip = TipBody() if tip is None else tip
         if not isinstance(tip, TipBody):
-            raise ValueError(f"tip = {tip!r} must be a TipBody or None")
+            raise TypeError(f"tip = {tip!r} must be a TipBody or None")
         self.count = require_int_at_least("count", count, 1)
         self.beam, self.tip = beam, tip
         M, J, D = tip.dimensionless(beam)
@@ -643,7 +643,7 @@ class RootTrajectory:
     M, J, D : numpy.ndarray
         Tip parameters at ``t``.
     residual : numpy.ndarray
-        |f/cosh β| relative to the size of its terms at each (t, mode): drift check.
+        |f/(β f_β)| at each (t, mode): Newton estimate of the relative root error (drift).
     info : dict
         solve_ivp statistics (nfev, message).
     """
@@ -691,7 +691,7 @@ def integrate_roots(
     t_eval : array_like
         Increasing output times [s]; integration runs from t_eval[0] to t_eval[-1].
     beta0 : array_like or int
-        Roots at t_eval[0], or an int: that many roots are computed with
+        Roots at t_eval[0] (floats), or an int: that many roots are computed with
         :func:`clamped_mass_roots` at t_eval[0].
     M_of_t, J_of_t, D_of_t : callable
         Dimensionless tip parameters as functions of t [s] (J, D default to 0).
@@ -712,7 +712,7 @@ def integrate_roots(
     Raises
     ------
     ValueError
-        beta0 not roots at t_eval[0] (relative residual > 1e-8), bad t_eval, or a
+        beta0 not roots at t_eval[0] (|f| > 1e-10 of the size of its terms), bad t_eval, or a
         non-physical tip at an output time.
     RootCoalescenceError
         f_β → 0: two roots meet (a double root, possible only with D < 0); for simple roots
@@ -721,7 +721,7 @@ def integrate_roots(
     t = np.asarray(t_eval, dtype=float)
     if t.ndim != 1 or t.size < 1 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
         raise ValueError("t_eval must be a non-empty, strictly increasing 1-D array of times")
-    zero = lambda _t: 0.0  # noqa: E731
+    zero = lambda _t: 0.0
     J_of_t = zero if J_of_t is None else J_of_t
     D_of_t = zero if D_of_t is None else D_of_t
     dM = _fd(M_of_t, fd_step) if dM_dt is None else dM_dt
@@ -732,12 +732,12 @@ def integrate_roots(
         return float(M_of_t(tt)), float(J_of_t(tt)), float(D_of_t(tt))
 
     p0 = _validate_tip(*params(t[0]))
-    if np.ndim(beta0) == 0 and float(beta0).is_integer():
+    if isinstance(beta0, (int, np.integer)) and not isinstance(beta0, bool):
         b0 = clamped_mass_roots(int(beta0), *p0)
     else:
         b0 = np.asarray(beta0, dtype=float).ravel()
-        r = _residual(b0, *p0)
-        if np.any(r > 1e-8):
+        r = _term_residual(b0, *p0)
+        if np.any(r > 1e-10):
             raise ValueError(f"beta0 are not roots of f at t = {t[0]} (relative residuals {r})")
 
     def rhs(tt, b):
@@ -779,6 +779,19 @@ def integrate_roots(
 
 
 def _residual(beta: np.ndarray, M: float, J: float, D: float) -> np.ndarray:
+    """Newton-step estimate of the relative root error, |f / (β f_β)|."""
     b = np.asarray(beta, dtype=float)
-    P, _ = _terms(b, _products(b))
-    return np.abs(_combine(P, M, J, D)) / _relative_scale(P, M, J, D)
+    pr = _products(b)
+    P, dP = _terms(b, pr)
+    g = _combine(P, M, J, D)
+    g_b = _combine(dP, M, J, D) - pr.tanh * g
+    with np.errstate(divide="ignore"):
+        return np.abs(g / (b * g_b))
+
+
+def _term_residual(beta: np.ndarray, M: float, J: float, D: float) -> np.ndarray:
+    """|f| relative to the size of the terms of f and of β f_β (also fine at double roots)."""
+    b = np.asarray(beta, dtype=float)
+    P, dP = _terms(b, _products(b))
+    g = _combine(P, M, J, D)
+    return np.abs(g) / (_relative_scale(P, M, J, D) + b * _relative_scale(dP, M, J, D))
