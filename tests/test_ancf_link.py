@@ -19,8 +19,8 @@ from exudyn.itemInterface import (
     MarkerBodyMass,
     MarkerNodePosition,
 )
-from scipy.optimize import brentq
 
+from flexexu.amm import clamped_mass_roots
 from flexexu.ancf_link import (
     BENDING_SHARE_THRESHOLD,
     HubSpec,
@@ -39,38 +39,8 @@ CLAMPED_FREE_BETA = (1.8751040687, 4.6940911330, 7.8547574382, 10.9955407349)
 
 
 # --------------------------------------------------------------------- references
-def _f_scaled(beta: float, M: float, J: float, D: float) -> float:
-    """SPEC §2 clamped–mass frequency function f(β) divided by cosh β (no overflow)."""
-    c, s, t = math.cos(beta), math.sin(beta), math.tanh(beta)
-    ich = 1.0 / math.cosh(beta)
-    return (
-        (ich + c)
-        - M * beta * (s - t * c)
-        - J * beta**3 * (s + t * c)
-        + (M * J - D * D) * beta**4 * (ich - c)
-        - 2.0 * D * beta**2 * t * s
-    )
-
-
-def _local_clamped_mass_roots(count: int, M: float, J: float, D: float) -> np.ndarray:
-    """Test-only fallback: bracket sign changes of f on a fine grid, refine with brentq."""
-    roots: list[float] = []
-    step = 1.0e-3
-    a, fa = step, _f_scaled(step, M, J, D)
-    while len(roots) < count:
-        b = a + step
-        fb = _f_scaled(b, M, J, D)
-        if fa == 0.0 or fa * fb < 0.0:
-            roots.append(brentq(_f_scaled, a, b, args=(M, J, D), xtol=1e-14, rtol=1e-15))
-        a, fa = b, fb
-    return np.array(roots)
-
-
 def _clamped_mass_roots(count: int, M: float, J: float, D: float) -> np.ndarray:
-    try:
-        from flexexu.amm import clamped_mass_roots
-    except ImportError:  # the AMM module is written in parallel; use the local bisection
-        return _local_clamped_mass_roots(count, M, J, D)
+    """Roots β of the SPEC §2 clamped–mass frequency equation (flexexu.amm, scipy-based)."""
     return np.asarray(clamped_mass_roots(count, M, J, D), dtype=float)
 
 
