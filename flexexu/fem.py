@@ -12,7 +12,11 @@ small deflection about the straight line, no axial or geometric-stiffness effect
   (``w = 0``, slope free, hub inertia and a torsion spring to ground);
 * a :class:`~flexexu.beam.TipBody` sits at the free end, acting on its ``(w, w')``.
 
-The generalised eigenproblem ``K φ = ω² M φ`` is solved with :func:`scipy.linalg.eigh`.
+The generalised eigenproblem ``K φ = ω² M φ`` is solved with :func:`scipy.linalg.eigh` in
+its inverse (flexibility) form ``M φ = (1/ω²) K φ``, whose round-off on the lowest modes is
+much smaller than that of the direct form (whose absolute error is ~eps·ω²_max ∝ h⁻⁴).
+Mode vectors are M-orthonormal (``φᵀ M φ = 1``), signed so that the largest nodal
+deflection is positive.
 
 Rigid-body modes
 ----------------
@@ -30,10 +34,8 @@ DOF vectors are available from :meth:`BeamChainFEM.rigid_body_vectors`.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Union
 
 import numpy as np
 import scipy.linalg
@@ -43,15 +45,15 @@ from flexexu.beam import BeamProperties, TipBody
 from flexexu.modal import ModalResult
 
 __all__ = [
-    "hermite_shape_functions",
-    "element_matrices",
-    "Segment",
-    "Junction",
+    "BeamChainFEM",
     "ClampedBase",
     "HubBase",
-    "BeamChainFEM",
+    "Junction",
+    "Segment",
+    "element_matrices",
     "fem_link_modes",
     "fem_shape_matrix",
+    "hermite_shape_functions",
 ]
 
 
@@ -85,9 +87,19 @@ def hermite_shape_functions(xi, le: float, derivative: int = 0) -> np.ndarray:
         raise ValueError("xi must be finite")
     one = np.ones_like(x)
     if derivative == 0:
-        cols = (1 - 3 * x**2 + 2 * x**3, le * x * (x - 1) ** 2, x**2 * (3 - 2 * x), le * x**2 * (x - 1))
+        cols = (
+            1 - 3 * x**2 + 2 * x**3,
+            le * x * (x - 1) ** 2,
+            x**2 * (3 - 2 * x),
+            le * x**2 * (x - 1),
+        )
     elif derivative == 1:
-        cols = (-6 * x + 6 * x**2, le * (3 * x**2 - 4 * x + 1), 6 * x - 6 * x**2, le * (3 * x**2 - 2 * x))
+        cols = (
+            -6 * x + 6 * x**2,
+            le * (3 * x**2 - 4 * x + 1),
+            6 * x - 6 * x**2,
+            le * (3 * x**2 - 2 * x),
+        )
     elif derivative == 2:
         cols = (-6 + 12 * x, le * (6 * x - 4), 6 - 12 * x, le * (6 * x - 2))
     else:
@@ -184,7 +196,9 @@ class Junction:
     def __post_init__(self) -> None:
         object.__setattr__(self, "mass", require_nonnegative("junction mass", self.mass))
         for name in ("inertia_inner", "inertia_outer"):
-            object.__setattr__(self, name, require_nonnegative(f"junction {name}", getattr(self, name)))
+            object.__setattr__(
+                self, name, require_nonnegative(f"junction {name}", getattr(self, name))
+            )
         if self.hinge_stiffness is not None:
             object.__setattr__(
                 self,
@@ -224,7 +238,7 @@ class HubBase:
         object.__setattr__(self, "stiffness", require_nonnegative("hub stiffness", self.stiffness))
 
 
-Base = Union[ClampedBase, HubBase]
+Base = ClampedBase | HubBase
 
 
 class BeamChainFEM:
@@ -237,10 +251,10 @@ class BeamChainFEM:
     junctions : sequence of Junction, optional
         ``len(segments) − 1`` junctions between consecutive segments (default: rigid,
         massless).
-    base : ClampedBase or HubBase
-        Boundary condition at s = 0 (default clamped).
-    tip : TipBody
-        Body at the free end s = L (default none).
+    base : ClampedBase or HubBase, optional
+        Boundary condition at s = 0 (default ``ClampedBase()``).
+    tip : TipBody, optional
+        Body at the free end s = L (default ``TipBody()``, none).
 
     Notes
     -----
@@ -254,9 +268,11 @@ class BeamChainFEM:
         self,
         segments: Sequence[Segment],
         junctions: Sequence[Junction] | None = None,
-        base: Base = ClampedBase(),
-        tip: TipBody = TipBody(),
+        base: Base | None = None,
+        tip: TipBody | None = None,
     ) -> None:
+        base = ClampedBase() if base is None else base
+        tip = TipBody() if tip is None else tip
         segments = tuple(segments)
         if len(segments) < 1:
             raise ValueError("segments must hold at least one Segment")
@@ -460,7 +476,9 @@ class BeamChainFEM:
         s = np.atleast_1d(np.asarray(s, dtype=float)).ravel()
         tol = 1e-12 * self._length
         if not np.all(np.isfinite(s)) or np.any(s < -tol) or np.any(s > self._length + tol):
-            raise ValueError(f"s must lie in [0, {self._length}] m; got min {s.min()}, max {s.max()}")
+            raise ValueError(
+                f"s must lie in [0, {self._length}] m; got min {s.min()}, max {s.max()}"
+            )
         e = np.searchsorted(self._elem_start, s, side="right") - 1
         e = np.clip(e, 0, self._elem_start.size - 1)
         B = np.zeros((s.size, self.ndof))
@@ -578,7 +596,9 @@ class BeamChainFEM:
         ppe = require_int_at_least("points_per_element", points_per_element, 1)
         omega, V = self.eigenpairs(count)
         frac = np.arange(ppe) / ppe
-        s = np.append((self._elem_start[:, None] + self._elem_len[:, None] * frac).ravel(), self._length)
+        s = np.append(
+            (self._elem_start[:, None] + self._elem_len[:, None] * frac).ravel(), self._length
+        )
         shapes = self.deflection(V, s)
         per_seg = [seg.elements for seg in self.segments]
         info = {

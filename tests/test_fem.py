@@ -33,15 +33,19 @@ TABLE_BEAM = BeamProperties(length=1.0, rhoA=0.331, EI=1165.5)
 
 def clamped_free_betas(n: int = 4) -> np.ndarray:
     """Roots of 1 + cosh β cos β = 0 (SPEC §2 frequency equation with M = J = D = 0)."""
-    f = lambda b: 1.0 + math.cosh(b) * math.cos(b)  # noqa: E731
+    f = lambda b: 1.0 + math.cosh(b) * math.cos(b)
     # f((i − 1)π) and f(iπ) have opposite signs (cos alternates, cosh > 1): one root each
-    return np.array([brentq(f, (i - 1) * math.pi, i * math.pi, xtol=1e-15) for i in range(1, n + 1)])
+    return np.array(
+        [brentq(f, (i - 1) * math.pi, i * math.pi, xtol=1e-15) for i in range(1, n + 1)]
+    )
 
 
 def pinned_free_betas(n: int = 3) -> np.ndarray:
     """Elastic roots of tan β = tanh β (pinned–free beam), written as sin·cosh − cos·sinh = 0."""
-    g = lambda b: math.sin(b) * math.cosh(b) - math.cos(b) * math.sinh(b)  # noqa: E731
-    return np.array([brentq(g, (i + 0.1) * math.pi, (i + 0.4) * math.pi, xtol=1e-15) for i in range(1, n + 1)])
+    g = lambda b: math.sin(b) * math.cosh(b) - math.cos(b) * math.sinh(b)
+    return np.array(
+        [brentq(g, (i + 0.1) * math.pi, (i + 0.4) * math.pi, xtol=1e-15) for i in range(1, n + 1)]
+    )
 
 
 def clamped_mass_f(beta: float, M: float, J: float, D: float) -> float:
@@ -92,9 +96,10 @@ def test_shape_function_derivatives_match_finite_differences(derivative):
     le = 0.25
     xi = np.linspace(0.05, 0.95, 7)
     d = 1e-5
-    fd = (hermite_shape_functions(xi + d, le, derivative - 1) - hermite_shape_functions(xi - d, le, derivative - 1)) / (
-        2 * d * le
-    )
+    fd = (
+        hermite_shape_functions(xi + d, le, derivative - 1)
+        - hermite_shape_functions(xi - d, le, derivative - 1)
+    ) / (2 * d * le)
     exact = hermite_shape_functions(xi, le, derivative)
     np.testing.assert_allclose(exact, fd, atol=1e-7 * np.abs(exact).max())
 
@@ -173,7 +178,9 @@ def test_convergence_rate_h4():
     ns = np.array([4, 8, 16, 32])
     betas = clamped_free_betas(3)
     exact = TABLE_BEAM.omega_from_beta(betas)
-    err = np.array([fem_link_modes(TABLE_BEAM, elements=int(n), count=3).omega_rad_s / exact - 1 for n in ns])
+    err = np.array(
+        [fem_link_modes(TABLE_BEAM, elements=int(n), count=3).omega_rad_s / exact - 1 for n in ns]
+    )
     assert np.all(err > 0)  # Rayleigh–Ritz: FEM over-estimates (SPEC §5)
     for i in range(3):
         slope = -np.polyfit(np.log(ns), np.log(err[:, i]), 1)[0]
@@ -284,7 +291,9 @@ def test_tip_body_with_inertia_and_first_moment_matches_frequency_equation():
     # Tolerance on β: (βh)⁴/2880 for 64 elements is < 1.3e-7 for β < 8; use 2e-7.
     M, J, D = 0.5, 0.02, 0.05
     b = TABLE_BEAM
-    tip = TipBody(mass=M * b.mass, inertia=J * b.rhoA * b.length**3, first_moment=D * b.rhoA * b.length**2)
+    tip = TipBody(
+        mass=M * b.mass, inertia=J * b.rhoA * b.length**3, first_moment=D * b.rhoA * b.length**2
+    )
     assert tip.dimensionless(b) == pytest.approx((M, J, D))
     beta_fem = b.beta_from_omega(fem_link_modes(b, tip, elements=64, count=3).omega_rad_s)
     for bf in beta_fem:
@@ -299,16 +308,23 @@ def test_two_rigidly_joined_segments_equal_one_segment():
     one = BeamChainFEM([Segment(BeamProperties(2.0, 0.331, 1165.5), 8)], tip=TipBody(0.2))
     half = BeamProperties(1.0, 0.331, 1165.5)
     two = BeamChainFEM([Segment(half, 4), Segment(half, 4)], [Junction()], tip=TipBody(0.2))
-    np.testing.assert_allclose(two.mass_matrix, one.mass_matrix, rtol=0, atol=1e-12 * np.abs(one.mass_matrix).max())
     np.testing.assert_allclose(
-        two.stiffness_matrix, one.stiffness_matrix, rtol=0, atol=1e-12 * np.abs(one.stiffness_matrix).max()
+        two.mass_matrix, one.mass_matrix, rtol=0, atol=1e-12 * np.abs(one.mass_matrix).max()
+    )
+    np.testing.assert_allclose(
+        two.stiffness_matrix,
+        one.stiffness_matrix,
+        rtol=0,
+        atol=1e-12 * np.abs(one.stiffness_matrix).max(),
     )
     np.testing.assert_allclose(two.modes(6).omega_rad_s, one.modes(6).omega_rad_s, rtol=1e-10)
 
 
 def test_rigid_junction_inertias_add_on_one_slope():
     # A locked joint: inner and outer inertia act on the same slope DOF (round-off 1e-15).
-    a = BeamChainFEM([Segment(TABLE_BEAM, 2)] * 2, [Junction(mass=0.1, inertia_inner=0.01, inertia_outer=0.02)])
+    a = BeamChainFEM(
+        [Segment(TABLE_BEAM, 2)] * 2, [Junction(mass=0.1, inertia_inner=0.01, inertia_outer=0.02)]
+    )
     b = BeamChainFEM([Segment(TABLE_BEAM, 2)] * 2, [Junction(mass=0.1, inertia_inner=0.03)])
     np.testing.assert_allclose(a.mass_matrix, b.mass_matrix, rtol=1e-15, atol=1e-17)
 
@@ -318,10 +334,16 @@ def test_stiff_hinge_tends_to_rigid_joint_as_one_over_k():
     # like 1/k (first-order perturbation). Ratio of shifts for k = 1e5 and 1e6 N m/rad:
     # 10 ± 10 %; at k = 1e6 (≈ 860 EI/l) the shift is < 1e-3 relative.
     segs = [Segment(TABLE_BEAM, 4), Segment(TABLE_BEAM, 4)]
-    rigid = BeamChainFEM(segs, [Junction(mass=0.05, inertia_inner=1e-3, inertia_outer=1e-3)]).modes(4).omega_rad_s
+    rigid = (
+        BeamChainFEM(segs, [Junction(mass=0.05, inertia_inner=1e-3, inertia_outer=1e-3)])
+        .modes(4)
+        .omega_rad_s
+    )
     shift = {}
     for k in (1e5, 1e6):
-        w = BeamChainFEM(segs, [Junction(mass=0.05, inertia_inner=1e-3, inertia_outer=1e-3, hinge_stiffness=k)])
+        w = BeamChainFEM(
+            segs, [Junction(mass=0.05, inertia_inner=1e-3, inertia_outer=1e-3, hinge_stiffness=k)]
+        )
         shift[k] = 1.0 - w.modes(4).omega_rad_s / rigid
     assert np.all(shift[1e6] > 0)  # a softer joint lowers every frequency
     np.testing.assert_allclose(shift[1e5] / shift[1e6], 10.0, rtol=0.1)
@@ -334,10 +356,14 @@ def test_free_hinge_on_rigid_clamped_segment_gives_pinned_free_beam():
     # Tolerance 2e-6: FEM error ≤ 1.1·(βh)⁴/1440 ≤ 1.7e-6 on 32 elements (β ≤ 7.07) plus
     # the residual flexibility of segment 1 (~EI2/EI1 = 1e-6).
     stiff = BeamProperties(0.5, 0.331, 1165.5e6)
-    chain = BeamChainFEM([Segment(stiff, 2), Segment(TABLE_BEAM, 32)], [Junction(hinge_stiffness=0.0)])
+    chain = BeamChainFEM(
+        [Segment(stiff, 2), Segment(TABLE_BEAM, 32)], [Junction(hinge_stiffness=0.0)]
+    )
     res = chain.modes(2)
     assert res.info["rigid_body_modes"] == 1
-    np.testing.assert_allclose(res.omega_rad_s, TABLE_BEAM.omega_from_beta(pinned_free_betas(2)), rtol=2e-6)
+    np.testing.assert_allclose(
+        res.omega_rad_s, TABLE_BEAM.omega_from_beta(pinned_free_betas(2)), rtol=2e-6
+    )
 
 
 def _rigid_two_link_omegas(b1, b2, hub, jn, tip):
@@ -348,11 +374,20 @@ def _rigid_two_link_omegas(b1, b2, hub, jn, tip):
     """
     l1, l2 = b1.length, b2.length
     Mp, Jp, D = tip.mass, tip.inertia, tip.first_moment
-    m11 = hub.inertia + b1.rhoA * l1**3 / 3 + jn.mass * l1**2 + jn.inertia_inner + b2.rhoA * l2 * l1**2 + Mp * l1**2
+    m11 = (
+        hub.inertia
+        + b1.rhoA * l1**3 / 3
+        + jn.mass * l1**2
+        + jn.inertia_inner
+        + b2.rhoA * l2 * l1**2
+        + Mp * l1**2
+    )
     m12 = b2.rhoA * l1 * l2**2 / 2 + Mp * l1 * l2 + D * l1
     m22 = jn.inertia_outer + b2.rhoA * l2**3 / 3 + Mp * l2**2 + 2 * D * l2 + Jp
     k1, k2 = hub.stiffness, jn.hinge_stiffness
-    lam = scipy.linalg.eigh([[k1 + k2, -k2], [-k2, k2]], [[m11, m12], [m12, m22]], eigvals_only=True)
+    lam = scipy.linalg.eigh(
+        [[k1 + k2, -k2], [-k2, k2]], [[m11, m12], [m12, m22]], eigvals_only=True
+    )
     return np.sqrt(lam)
 
 
@@ -370,7 +405,11 @@ def test_rigid_link_limit_two_link_chain():
     for EI in (1e4, 1e5, 1e6):
         b1 = BeamProperties(1.0, 0.331, EI)
         b2 = BeamProperties(0.8, 0.25, EI)
-        fem = BeamChainFEM([Segment(b1, 4), Segment(b2, 4)], [jn], base=hub, tip=tip).modes(2).omega_rad_s
+        fem = (
+            BeamChainFEM([Segment(b1, 4), Segment(b2, 4)], [jn], base=hub, tip=tip)
+            .modes(2)
+            .omega_rad_s
+        )
         err[EI] = fem / _rigid_two_link_omegas(b1, b2, hub, jn, tip) - 1
     np.testing.assert_allclose(err[1e4] / err[1e5], 10.0, rtol=0.1)
     np.testing.assert_allclose(err[1e5] / err[1e6], 10.0, rtol=0.1)
@@ -385,7 +424,13 @@ def test_rigid_link_limit_single_link_on_hub():
     J, k = 0.2, 10.0
     tip = TipBody(mass=0.1, inertia=0.01, first_moment=0.005)
     w = BeamChainFEM([Segment(b, 8)], base=HubBase(J, k), tip=tip).modes(1).omega_rad_s[0]
-    Jt = J + b.rhoA * b.length**3 / 3 + tip.mass * b.length**2 + 2 * tip.first_moment * b.length + tip.inertia
+    Jt = (
+        J
+        + b.rhoA * b.length**3 / 3
+        + tip.mass * b.length**2
+        + 2 * tip.first_moment * b.length
+        + tip.inertia
+    )
     assert w == pytest.approx(math.sqrt(k / Jt), rel=1e-6)
 
 
@@ -411,7 +456,11 @@ def test_mode_shapes_clamped_bc_orthogonality_and_analytical_shape():
     eta = res.shape_positions / TABLE_BEAM.length
     for i, beta in enumerate(clamped_free_betas(3)):
         nu = (math.sin(beta) - math.sinh(beta)) / (math.cos(beta) + math.cosh(beta))
-        psi = np.cos(beta * eta) - np.cosh(beta * eta) + nu * (np.sin(beta * eta) - np.sinh(beta * eta))
+        psi = (
+            np.cos(beta * eta)
+            - np.cosh(beta * eta)
+            + nu * (np.sin(beta * eta) - np.sinh(beta * eta))
+        )
         fem = res.mode_shapes[:, i] / res.mode_shapes[-1, i]
         tol = 1.2 * (beta / n) ** 4 / 384.0
         assert np.abs(fem - psi / psi[-1]).max() < tol, (i, np.abs(fem - psi / psi[-1]).max())
@@ -478,7 +527,10 @@ def test_hinge_slope_jump_and_deflection_continuity():
         (lambda: BeamChainFEM([]), "segments"),
         (lambda: BeamChainFEM([Segment(TABLE_BEAM, 2)] * 2, []), "junctions"),
         (lambda: BeamChainFEM([Segment(TABLE_BEAM, 2)], base="clamped"), "base"),
-        (lambda: BeamChainFEM([Segment(TABLE_BEAM, 2)]).deflection(np.zeros(4), [1.5]), "s must lie"),
+        (
+            lambda: BeamChainFEM([Segment(TABLE_BEAM, 2)]).deflection(np.zeros(4), [1.5]),
+            "s must lie",
+        ),
         (lambda: BeamChainFEM([Segment(TABLE_BEAM, 2)]).deflection(np.zeros(3), [0.5]), "ndof"),
         (lambda: BeamChainFEM([Segment(TABLE_BEAM, 2)]).modes(0), "count"),
         (lambda: hermite_shape_functions([0.5], 1.0, 4), "derivative"),
