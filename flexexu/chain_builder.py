@@ -1,0 +1,928 @@
+"""Build an Exudyn model of a planar :class:`flexexu.chain.Chain` (the only Exudyn-facing code
+of the chain engine), and evaluate its kinematics and energies from coordinate vectors.
+
+Model (variant ``"flexible"``)
+------------------------------
+* every joint i has a *hub*: a ``RigidBody2D`` (mass ``hub_mass``, inertia ``hub_inertia``) at
+  the joint, rotating with link i;
+* a flexible link is a row of ``ANCFCable2D`` elements whose reference configuration is the
+  straight link in its *initial* pose (so the initial state is exactly the described joint
+  angles, stress free); its first node is clamped to its hub exactly by ``MarkerBodyRigid`` +
+  ``MarkerNodeRigid`` + ``GenericJoint(constrainedAxes=[1,1,0,0,0,1])`` (EXUDYN_NOTES);
+* the end of link i carries a *tip frame*, a ``RigidBody2D`` with the tip body's mass and
+  inertia clamped to the last node the same way, whenever a joint follows or a tip body is
+  given. It gives the end tangent a rotation coordinate, so joint springs, locks and torques
+  act on plain coordinates (no angle wrap-around);
+* joint 0 is a ``RevoluteJoint2D`` between ground and hub 0, joint i a ``RevoluteJoint2D``
+  between tip frame i-1 and hub i;
+* a torsion spring/damper is a ``CoordinateSpringDamper`` between the rotation coordinates of
+  the inner body (ground for joint 0) and the hub. Coordinate markers exclude reference
+  values, so the spring offset is ``rest_angle − reference joint angle``;
+* a lock is a ``CoordinateConstraint`` on the same two coordinates, created with
+  ``activeConnector=False`` (``flexexu.simulate`` switches it on at the current angle);
+* a joint torque is a pair of ``LoadCoordinate`` (+τ on the hub's rotation, −τ on the inner
+  body's), constant, a Python function of time, or set from a controller between steps;
+* gravity is ``LoadMassProportional`` on every body with mass.
+
+Zero hub or tip masses are allowed: those bodies are fully slaved to cable nodes by their
+clamps, and the index-3 saddle-point matrix stays regular (the mass matrix is positive definite
+on the constraint null space).
+
+Variant ``"rigid"``: every link becomes one ``RigidBody2D`` (node at its centre of mass) that
+merges the link (mass ρA l and ρA l³/12 about the mid-point for flexible links), its hub and its
+tip body; joints, springs, locks and torques as above.
+
+Coordinates
+-----------
+The evaluation methods of :class:`ChainModel` take *total* ODE2 coordinate vectors (reference
+plus displacement, Exudyn's global order), one per row, and are vectorised over rows, so the
+time series of a run are computed after the solve with no Python in the time loop.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import exudyn as exu
+import numpy as np
+from exudyn.itemInterface import (
+    CoordinateConstraint,
+    CoordinateSpringDamper,
+    GenericJoint,
+    LoadCoordinate,
+    LoadMassProportional,
+    MarkerBodyMass,
+    MarkerBodyPosition,
+    MarkerBodyRigid,
+    MarkerNodeCoordinate,
+    MarkerNodeRigid,
+    NodePoint2DSlope1,
+    NodePointGround,
+    NodeRigidBody2D,
+    ObjectANCFCable2D,
+    ObjectGround,
+    RevoluteJoint2D,
+    RigidBody2D,
+    SensorNode,
+)
+
+from flexexu.chain import Chain, FlexibleLink
+
+__all__ = [
+    "VARIANTS",
+    "BENDING_SHARE_THRESHOLD",
+    "LinkHandles",
+    "JointHandles",
+    "ChainModel",
+    "ChainModes",
+    "build_chain",
+    "quiet_settings",
+    "cable_shape_functions",
+    "cable_mass_matrix",
+    "chain_modes",
+]
+
+VARIANTS = ("flexible", "rigid")
+
+#: A mode counts as bending if its transverse share (see :func:`chain_modes`) is >= this.
+BENDING_SHARE_THRESHOLD = 0.5
+
+_CLAMP_AXES = [1, 1, 0, 0, 0, 1]
+
+# Gauss rules of ObjectANCFCable2D with useReducedOrderIntegration=0: order 9 (5 points) for
+# the axial and order 5 (3 points) for the bending virtual work. The strain energy is
+# evaluated with the same rules, so it is the potential whose gradient Exudyn integrates.
+_GAUSS_AXIAL = np.polynomial.legendre.leggauss(5)
+_GAUSS_BENDING = np.polynomial.legendre.leggauss(3)
+# 4 points integrate the degree-6 products of cubic shape functions exactly (mass, momentum).
+_GAUSS_MASS = np.polynomial.legendre.leggauss(4)
+
+
+def quiet_settings() -> exu.SimulationSettings:
+    """Simulation settings with every file and console output off (1.12+ names)."""
+    settings = exu.SimulationSettings()
+    settings.solution.file.write = False
+    settings.solution.sensors.active = False
+    settings.show.statistics = False
+    settings.show.computationTime = False
+    settings.timeIntegration.verboseMode = 0
+    settings.staticSolver.verboseMode = 0
+    return settings
+
+
+def cable_shape_functions(xi, le: float, derivative: int = 0) -> np.ndarray:
+    """Hermite cubic shape functions of an ANCF cable element (columns: node-0 position,
+    node-0 slope, node-1 position, node-1 slope), derivative 0, 1 or 2 with respect to the
+    arc length; ``xi = x/le`` in [0, 1]. Returns shape (len(xi), 4)."""
+    xi = np.atleast_1d(np.asarray(xi, dtype=float))
+    if derivative == 0:
+        s = [1 - 3 * xi**2 + 2 * xi**3, le * (xi - 2 * xi**2 + xi**3),
+             3 * xi**2 - 2 * xi**3, le * (-xi**2 + xi**3)]
+    elif derivative == 1:
+        s = [(-6 * xi + 6 * xi**2) / le, 1 - 4 * xi + 3 * xi**2,
+             (6 * xi - 6 * xi**2) / le, -2 * xi + 3 * xi**2]
+    elif derivative == 2:
+        s = [(-6 + 12 * xi) / le**2, (-4 + 6 * xi) / le,
+             (6 - 12 * xi) / le**2, (-2 + 6 * xi) / le]
+    else:
+        raise ValueError(f"derivative = {derivative!r} must be 0, 1 or 2")
+    return np.stack(s, axis=-1)
+
+
+def cable_mass_matrix(le: float, rhoA: float) -> np.ndarray:
+    """Consistent 8×8 mass matrix ρA ∫ Sᵀ S dx of an ANCF cable element on
+    (x0, y0, x0', y0', x1, y1, x1', y1')."""
+    pts, w = _GAUSS_MASS
+    xi = 0.5 * (pts + 1.0)
+    s = cable_shape_functions(xi, le)  # (ng, 4)
+    m4 = rhoA * 0.5 * le * np.einsum("g,ga,gb->ab", w, s, s)
+    return np.kron(m4, np.eye(2))
+
+
+@dataclass(frozen=True)
+class LinkHandles:
+    """Exudyn items of one link.
+
+    Attributes
+    ----------
+    index : int
+        Link index.
+    kind : str
+        "flexible" (ANCF cable) or "rigid" (one RigidBody2D).
+    nodes : tuple of int
+        Cable nodes from base to end (flexible), or the single rigid-body node.
+    elements : tuple of int
+        ANCFCable2D objects (flexible) or the single RigidBody2D object (rigid).
+    element_length : float
+        Cable element length [m] (flexible; the link length for rigid links).
+    hub_node, hub_body : int
+        Hub of the joint at the link's base (flexible; for rigid links the link body itself).
+    tip_node, tip_body : int or None
+        Tip frame at the link's end (flexible), or None if the end carries nothing.
+    base_offset : float
+        Rigid links: position of the link base along the body axis relative to the body's
+        node (centre of mass) [m] (negative); 0 for flexible links.
+    """
+
+    index: int
+    kind: str
+    nodes: tuple
+    elements: tuple
+    element_length: float
+    hub_node: int
+    hub_body: int
+    tip_node: int | None
+    tip_body: int | None
+    base_offset: float = 0.0
+
+
+@dataclass(frozen=True)
+class JointHandles:
+    """Exudyn items of one joint.
+
+    Attributes
+    ----------
+    index : int
+        Joint index.
+    revolute : int
+        RevoluteJoint2D object.
+    spring : int or None
+        CoordinateSpringDamper object (None without stiffness and damping).
+    lock : int or None
+        CoordinateConstraint object (None if the joint has no lock and is not held).
+    inner_marker, outer_marker : int
+        Coordinate markers on the inner body's rotation (ground for joint 0) and the hub's.
+    loads : tuple of int
+        LoadCoordinate objects: (outer, inner) or (outer,) for joint 0.
+    reference_angle : float
+        Joint angle in the reference (initial) configuration [rad].
+    control_loads : tuple of int
+        LoadCoordinate pair for controller torques (empty unless requested).
+    """
+
+    index: int
+    revolute: int
+    spring: int | None
+    lock: int | None
+    inner_marker: int
+    outer_marker: int
+    loads: tuple
+    reference_angle: float
+    control_loads: tuple = ()
+
+
+@dataclass
+class ChainModel:
+    """Handles and evaluation functions of an Exudyn model built by :func:`build_chain`.
+
+    Attributes
+    ----------
+    chain : Chain
+        The description it was built from.
+    variant : str
+        "flexible" or "rigid".
+    system_container, mbs
+        Exudyn SystemContainer and MainSystem (assembled).
+    links : tuple of LinkHandles
+    joints : tuple of JointHandles
+    ground : int
+        Ground object.
+    sensors : tuple of (node, coordinates_sensor, velocities_sensor)
+        Node sensors (stored internally) that record the whole state.
+    held : tuple of int
+        Joints whose lock constraint was active at build time.
+    """
+
+    chain: Chain
+    variant: str
+    system_container: object
+    mbs: object
+    links: tuple
+    joints: tuple
+    ground: int
+    sensors: tuple
+    held: tuple
+    # filled by _finish() after Assemble
+    ode2_size: int = 0
+    reference: np.ndarray = field(default=None, repr=False)
+    mass_matrix: np.ndarray = field(default=None, repr=False)
+    _inner_index: np.ndarray = field(default=None, repr=False)
+    _outer_index: np.ndarray = field(default=None, repr=False)
+    _bodies: list = field(default_factory=list, repr=False)
+    _cables: list = field(default_factory=list, repr=False)
+    _node_index: dict = field(default_factory=dict, repr=False)
+    _sensor_columns: list = field(default_factory=list, repr=False)
+    _gauge_data: list = field(default_factory=list, repr=False)
+    _rigid_mass: dict = field(default_factory=dict, repr=False)
+    _clamp_nodes: list = field(default_factory=list, repr=False)
+    _revolute_points: list = field(default_factory=list, repr=False)
+    _clamps: list = field(default_factory=list, repr=False)
+    _revolutes: list = field(default_factory=list, repr=False)
+
+    # ---------------------------------------------------------------- set-up after Assemble
+    def _finish(self) -> None:
+        mbs = self.mbs
+        sd = mbs.systemData
+        self.ode2_size = sd.ODE2Size()
+        self.reference = np.asarray(
+            sd.GetODE2Coordinates(configuration=exu.ConfigurationType.Reference), dtype=float
+        )
+        self._node_index = {}
+        for lk in self.links:
+            for n in lk.nodes:
+                self._node_index[n] = np.asarray(sd.GetNodeLTGODE2(n), dtype=int)
+            if lk.kind == "flexible":
+                self._node_index[lk.hub_node] = np.asarray(sd.GetNodeLTGODE2(lk.hub_node), int)
+                if lk.tip_node is not None:
+                    self._node_index[lk.tip_node] = np.asarray(
+                        sd.GetNodeLTGODE2(lk.tip_node), int)
+        chain = self.chain
+        # rotation coordinate of inner and outer body of every joint (-1 = ground)
+        inner, outer = [], []
+        for j in range(chain.n_links):
+            outer.append(self._node_index[self._outer_node(j)][2])
+            inner.append(-1 if j == 0 else self._node_index[self._inner_node(j)][2])
+        self._inner_index = np.array(inner, dtype=int)
+        self._outer_index = np.array(outer, dtype=int)
+
+        # rigid bodies: (index triple, mass, inertia about node) ; cables: per element
+        n = self.ode2_size
+        mass = np.zeros((n, n))
+        bodies = []
+        cables = []
+        for lk in self.links:
+            if lk.kind == "rigid":
+                m, j_c = self._rigid_mass[lk.index]
+                bodies.append((self._node_index[lk.nodes[0]], m, j_c))
+            else:
+                link = chain.links[lk.index]
+                hub = chain.joints[lk.index]
+                bodies.append((self._node_index[lk.hub_node], hub.hub_mass, hub.hub_inertia))
+                if lk.tip_node is not None:
+                    tip = chain.tip_body(lk.index)
+                    bodies.append((self._node_index[lk.tip_node], tip.mass, tip.inertia))
+                me = cable_mass_matrix(lk.element_length, link.rhoA)
+                for e in range(len(lk.elements)):
+                    idx = np.concatenate(
+                        [self._node_index[lk.nodes[e]], self._node_index[lk.nodes[e + 1]]])
+                    mass[np.ix_(idx, idx)] += me
+                    cables.append((lk.index, idx, lk.element_length, link))
+        for idx, m, j_c in bodies:
+            mass[idx[0], idx[0]] += m
+            mass[idx[1], idx[1]] += m
+            mass[idx[2], idx[2]] += j_c
+        self.mass_matrix = mass
+        self._bodies = bodies
+        self._cables = cables
+
+        cols = []
+        for node, s_q, s_v in self.sensors:
+            cols.append((self._node_index[node], s_q, s_v))
+        self._sensor_columns = cols
+
+        gauges = []
+        for g in chain.gauges:
+            lk = self.links[g.link]
+            link = chain.links[g.link]
+            if lk.kind != "flexible":
+                gauges.append(None)
+                continue
+            le = lk.element_length
+            e = min(int(g.position // le), len(lk.elements) - 1)
+            xi = (g.position - e * le) / le
+            idx = np.concatenate(
+                [self._node_index[lk.nodes[e]], self._node_index[lk.nodes[e + 1]]])
+            gauges.append((idx, le, xi, 0.5 * link.thickness))
+        self._gauge_data = gauges
+        self._clamps = [(self._node_index[b], self._node_index[c]) for b, c in self._clamp_nodes]
+        self._revolutes = [
+            (None if a is None else (self._node_index[a[0]], a[1]), (self._node_index[b[0]], b[1]))
+            for a, b in self._revolute_points]
+
+    def _outer_node(self, joint: int) -> int:
+        lk = self.links[joint]
+        return lk.hub_node if lk.kind == "flexible" else lk.nodes[0]
+
+    def _inner_node(self, joint: int) -> int:
+        lk = self.links[joint - 1]
+        return lk.tip_node if lk.kind == "flexible" else lk.nodes[0]
+
+    # ---------------------------------------------------------------- state access
+    def current_state(self, configuration=None) -> tuple[np.ndarray, np.ndarray]:
+        """Total coordinates and velocities (q, v) of the given Exudyn configuration
+        (default Current)."""
+        cfg = exu.ConfigurationType.Current if configuration is None else configuration
+        sd = self.mbs.systemData
+        q = np.asarray(sd.GetODE2Coordinates(configuration=cfg), dtype=float) + self.reference
+        v = np.asarray(sd.GetODE2Coordinates_t(configuration=cfg), dtype=float)
+        return q, v
+
+    def recorded_states(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(t, Q, V) recorded by the node sensors during the last solve (total coordinates)."""
+        t = None
+        q = v = None
+        for idx, s_q, s_v in self._sensor_columns:
+            dq = np.asarray(self.mbs.GetSensorStoredData(s_q), dtype=float)
+            dv = np.asarray(self.mbs.GetSensorStoredData(s_v), dtype=float)
+            if t is None:
+                t = dq[:, 0].copy()
+                q = np.tile(self.reference, (t.size, 1))
+                v = np.zeros((t.size, self.ode2_size))
+            q[:, idx] += dq[:, 1:]
+            v[:, idx] = dv[:, 1:]
+        return t, q, v
+
+    # ---------------------------------------------------------------- kinematics
+    def joint_angles(self, q) -> np.ndarray:
+        """Relative joint angles [rad] from total coordinates (rows)."""
+        q = np.asarray(q, dtype=float)
+        out = q[..., self._outer_index]
+        inner = np.where(self._inner_index >= 0, q[..., np.maximum(self._inner_index, 0)], 0.0)
+        return out - inner
+
+    def joint_rates(self, v) -> np.ndarray:
+        """Relative joint rates [rad/s] from velocities (rows)."""
+        return self.joint_angles(v)
+
+    def joint_coordinate_rows(self, joints: Sequence[int]) -> np.ndarray:
+        """Rows g (len(joints) × n) with g·q = relative joint angle (constant, linear)."""
+        g = np.zeros((len(joints), self.ode2_size))
+        for r, j in enumerate(joints):
+            g[r, self._outer_index[j]] = 1.0
+            if self._inner_index[j] >= 0:
+                g[r, self._inner_index[j]] = -1.0
+        return g
+
+    def constraint_jacobian(self, q, locked: Sequence[int] = ()) -> np.ndarray:
+        """Jacobian G (rows × n) of the model's holonomic constraints at total coordinates q:
+        clamps (3 rows each), revolute joints (2 rows each), then one row e_outer − e_inner per
+        joint in ``locked`` (in that order). Rows are exact gradients up to a row scaling, which
+        does not change the row space (all the plastic projection needs)."""
+        q = np.asarray(q, dtype=float)
+        n = self.ode2_size
+        rows = []
+        for b, c in self._clamps:
+            for k in range(2):
+                r = np.zeros(n)
+                r[b[k]] = 1.0
+                r[c[k]] = -1.0
+                rows.append(r)
+            r = np.zeros(n)
+            sx, sy = q[c[2]], q[c[3]]
+            n2 = sx * sx + sy * sy
+            r[b[2]] = 1.0
+            r[c[2]] = sy / n2
+            r[c[3]] = -sx / n2
+            rows.append(r)
+        for inner, outer in self._revolutes:
+            for k in range(2):
+                r = np.zeros(n)
+                for sign, body in ((1.0, inner), (-1.0, outer)):
+                    if body is None:
+                        continue
+                    idx, a = body
+                    r[idx[k]] += sign
+                    phi = q[idx[2]]
+                    r[idx[2]] += sign * a * (-math.sin(phi) if k == 0 else math.cos(phi))
+                rows.append(r)
+        if len(locked):
+            rows.extend(self.joint_coordinate_rows(locked))
+        return np.array(rows).reshape(len(rows), n)
+
+    def lock_row_index(self, locked: Sequence[int], joint: int) -> int:
+        """Row of ``joint``'s lock in :meth:`constraint_jacobian` (q, locked)."""
+        return 3 * len(self._clamps) + 2 * len(self._revolutes) + list(locked).index(joint)
+
+    def tip_positions(self, q) -> np.ndarray:
+        """Position [m] of the end of every link, shape (..., n_links, 2)."""
+        q = np.asarray(q, dtype=float)
+        out = []
+        for lk in self.links:
+            idx = self._node_index[lk.nodes[-1]]
+            if lk.kind == "flexible":
+                out.append(q[..., idx[:2]])
+            else:
+                length = self.chain.links[lk.index].length
+                a = length + lk.base_offset
+                phi = q[..., idx[2]]
+                out.append(np.stack([q[..., idx[0]] + a * np.cos(phi),
+                                     q[..., idx[1]] + a * np.sin(phi)], axis=-1))
+        return np.stack(out, axis=-2)
+
+    def _element_fields(self, q, idx, le, xi, derivative):
+        s = cable_shape_functions(xi, le, derivative)  # (ng, 4)
+        e = q[..., idx].reshape(q.shape[:-1] + (4, 2))
+        return np.einsum("ga,...ak->...gk", s, e)
+
+    def gauge_curvatures(self, q) -> np.ndarray:
+        """Curvature κ = (r' × r'')/|r'|² [1/m] at every gauge (Exudyn's CurvatureLocal;
+        NaN on rigid links), shape (..., n_gauges)."""
+        q = np.asarray(q, dtype=float)
+        out = []
+        for data in self._gauge_data:
+            if data is None:
+                out.append(np.full(q.shape[:-1], np.nan))
+                continue
+            idx, le, xi, _ = data
+            r1 = self._element_fields(q, idx, le, [xi], 1)[..., 0, :]
+            r2 = self._element_fields(q, idx, le, [xi], 2)[..., 0, :]
+            cross = r1[..., 0] * r2[..., 1] - r1[..., 1] * r2[..., 0]
+            out.append(cross / np.sum(r1 * r1, axis=-1))
+        if not out:
+            return np.zeros(q.shape[:-1] + (0,))
+        return np.stack(out, axis=-1)
+
+    def gauge_strains(self, q) -> np.ndarray:
+        """Surface bending strain ε = (thickness/2)·κ [-] at every gauge, shape (..., n_gauges);
+        positive where counter-clockwise bending stretches the fibre on the −y side of the
+        link (the sign of κ). NaN on rigid links."""
+        kappa = self.gauge_curvatures(q)
+        half = np.array([np.nan if d is None else d[3] for d in self._gauge_data])
+        return kappa * half if half.size else kappa
+
+    # ---------------------------------------------------------------- energies, momentum
+    def kinetic_energy(self, v) -> np.ndarray:
+        """½ vᵀ M v [J] with the (configuration-independent) system mass matrix."""
+        v = np.asarray(v, dtype=float)
+        return 0.5 * np.einsum("...i,ij,...j->...", v, self.mass_matrix, v)
+
+    def strain_energy(self, q) -> np.ndarray:
+        """Elastic energy of the cables, Σ ∫ ½EI κ² + ½EA ε² dx [J] (Exudyn's Gauss rules)."""
+        q = np.asarray(q, dtype=float)
+        total = np.zeros(q.shape[:-1])
+        for _, idx, le, link in self._cables:
+            pts, w = _GAUSS_BENDING
+            xi = 0.5 * (pts + 1.0)
+            r1 = self._element_fields(q, idx, le, xi, 1)
+            r2 = self._element_fields(q, idx, le, xi, 2)
+            cross = r1[..., 0] * r2[..., 1] - r1[..., 1] * r2[..., 0]
+            kappa = cross / np.sum(r1 * r1, axis=-1)
+            total += 0.25 * le * link.EI * np.sum(w * kappa**2, axis=-1)
+            pts, w = _GAUSS_AXIAL
+            xi = 0.5 * (pts + 1.0)
+            r1 = self._element_fields(q, idx, le, xi, 1)
+            eps = np.sqrt(np.sum(r1 * r1, axis=-1)) - 1.0
+            total += 0.25 * le * link.EA * np.sum(w * eps**2, axis=-1)
+        return total
+
+    def spring_energy(self, q) -> np.ndarray:
+        """Σ ½ k (θ − θ_rest)² of the joint springs [J]."""
+        theta = self.joint_angles(q)
+        k = np.array([j.spring_stiffness for j in self.chain.joints])
+        rest = np.array([j.spring_rest_angle for j in self.chain.joints])
+        return 0.5 * np.sum(k * (theta - rest) ** 2, axis=-1)
+
+    def gravity_energy(self, q) -> np.ndarray:
+        """−Σ m g·r of all bodies and cables [J] (zero without gravity)."""
+        q = np.asarray(q, dtype=float)
+        g = np.array(self.chain.gravity)
+        total = np.zeros(q.shape[:-1])
+        if not np.any(g):
+            return total
+        for idx, m, _ in self._bodies:
+            total -= m * (g[0] * q[..., idx[0]] + g[1] * q[..., idx[1]])
+        pts, w = _GAUSS_MASS
+        xi = 0.5 * (pts + 1.0)
+        for _, idx, le, link in self._cables:
+            r = self._element_fields(q, idx, le, xi, 0)
+            total -= link.rhoA * 0.5 * le * np.sum(w * (r @ g), axis=-1)
+        return total
+
+    def angular_momentum(self, q, v) -> np.ndarray:
+        """Angular momentum about the base joint (z component) [kg m²/s]: bodies
+        m (r − r0) × v + J ω, cables ∫ ρA (r − r0) × ṙ dx (exact Gauss quadrature)."""
+        q = np.asarray(q, dtype=float)
+        v = np.asarray(v, dtype=float)
+        r0 = np.array(self.chain.base_position)
+        total = np.zeros(q.shape[:-1])
+        for idx, m, j_c in self._bodies:
+            dx = q[..., idx[0]] - r0[0]
+            dy = q[..., idx[1]] - r0[1]
+            total += m * (dx * v[..., idx[1]] - dy * v[..., idx[0]]) + j_c * v[..., idx[2]]
+        pts, w = _GAUSS_MASS
+        xi = 0.5 * (pts + 1.0)
+        for _, idx, le, link in self._cables:
+            r = self._element_fields(q, idx, le, xi, 0) - r0
+            rd = self._element_fields(v, idx, le, xi, 0)
+            cross = r[..., 0] * rd[..., 1] - r[..., 1] * rd[..., 0]
+            total += link.rhoA * 0.5 * le * np.sum(w * cross, axis=-1)
+        return total
+
+
+def _rot(phi: float) -> np.ndarray:
+    return np.array([math.cos(phi), math.sin(phi)])
+
+
+def _perp(phi: float) -> np.ndarray:
+    return np.array([-math.sin(phi), math.cos(phi)])
+
+
+def build_chain(
+    chain: Chain,
+    variant: str = "flexible",
+    held: Sequence[int] = (),
+    state: tuple[np.ndarray, np.ndarray] | None = None,
+    sensors: bool = True,
+    control_loads: bool = False,
+) -> ChainModel:
+    """Build and assemble the Exudyn model of ``chain``.
+
+    Parameters
+    ----------
+    chain : Chain
+        The description. The reference configuration is the straight chain at its initial
+        joint angles; initial velocities are those of rigid rotation of every link at the
+        initial joint rates.
+    variant : str
+        "flexible" (ANCF cables) or "rigid" (one rigid body per link).
+    held : sequence of int
+        Joints whose angle is held fixed from the start by an active CoordinateConstraint
+        (joints with a Lock get theirs activated; others get one created).
+    state : (q, v) or None
+        Total ODE2 coordinates and velocities of a model of the same chain and variant (e.g.
+        the current state of a run) to use as the initial state instead of the described one.
+        Held joints are then held at their angle in this state.
+    sensors : bool
+        Add internally stored node sensors for every node (needed by
+        :func:`flexexu.simulate.simulate`).
+    control_loads : bool
+        Add a second LoadCoordinate pair per joint (load 0) for controller torques
+        (``JointHandles.control_loads``).
+
+    Returns
+    -------
+    ChainModel
+        Handles and evaluation functions; ``mbs`` is assembled.
+    """
+    if not isinstance(chain, Chain):
+        raise ValueError(f"chain = {chain!r} must be a flexexu.chain.Chain")
+    if variant not in VARIANTS:
+        raise ValueError(f"variant = {variant!r} must be one of {', '.join(VARIANTS)}")
+    held = tuple(sorted(set(int(j) for j in held)))
+    for j in held:
+        if not 0 <= j < chain.n_links:
+            raise ValueError(f"held joint {j} must be in 0..{chain.n_links - 1}")
+
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    n = chain.n_links
+    theta = chain.initial_angles
+    phi = np.cumsum(theta)
+    omega = np.cumsum(chain.initial_rates)
+    # joint positions and velocities of the straight chain
+    pos = [np.array(chain.base_position, dtype=float)]
+    vel = [np.zeros(2)]
+    for i, link in enumerate(chain.links):
+        pos.append(pos[i] + link.length * _rot(phi[i]))
+        vel.append(vel[i] + omega[i] * link.length * _perp(phi[i]))
+
+    ground = mbs.AddObject(ObjectGround(referencePosition=[0.0, 0.0, 0.0]))
+    ground_node = mbs.AddNode(NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
+    m_ground_coord = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground_node, coordinate=0))
+    m_ground_base = mbs.AddMarker(MarkerBodyPosition(
+        bodyNumber=ground, localPosition=[chain.base_position[0], chain.base_position[1], 0.0]))
+    gravity = [chain.gravity[0], chain.gravity[1], 0.0]
+    has_gravity = any(gravity)
+
+    def add_gravity(body: int) -> None:
+        if has_gravity:
+            mk = mbs.AddMarker(MarkerBodyMass(bodyNumber=body))
+            mbs.AddLoad(LoadMassProportional(markerNumber=mk, loadVector=gravity))
+
+    body_node = {}
+
+    def add_frame(p, angle, v, w, mass, inertia) -> tuple[int, int]:
+        node = mbs.AddNode(NodeRigidBody2D(
+            referenceCoordinates=[p[0], p[1], angle],
+            initialVelocities=[v[0], v[1], w]))
+        body = mbs.AddObject(RigidBody2D(nodeNumber=node, mass=mass, inertia=inertia))
+        body_node[body] = node
+        if mass > 0.0:
+            add_gravity(body)
+        return node, body
+
+    clamp_nodes = []
+    revolute_points = []
+
+    def clamp(body: int, node: int) -> None:
+        clamp_nodes.append((body_node[body], node))
+        mb = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body))
+        mn = mbs.AddMarker(MarkerNodeRigid(nodeNumber=node))
+        mbs.AddObject(GenericJoint(markerNumbers=[mb, mn], constrainedAxes=_CLAMP_AXES))
+
+    links = []
+    rigid_mass = {}
+    for i, link in enumerate(chain.links):
+        hub = chain.joints[i]
+        tip = chain.tip_body(i)
+        e_ax, e_perp = _rot(phi[i]), _perp(phi[i])
+        if variant == "flexible" and isinstance(link, FlexibleLink):
+            hub_node, hub_body = add_frame(pos[i], phi[i], vel[i], omega[i],
+                                           hub.hub_mass, hub.hub_inertia)
+            ne = link.elements
+            le = link.element_length
+            nodes = []
+            for k in range(ne + 1):
+                s = k * le
+                p = pos[i] + s * e_ax
+                v = vel[i] + omega[i] * s * e_perp
+                sv = omega[i] * e_perp
+                nodes.append(mbs.AddNode(NodePoint2DSlope1(
+                    referenceCoordinates=[p[0], p[1], e_ax[0], e_ax[1]],
+                    initialVelocities=[v[0], v[1], sv[0], sv[1]])))
+            elements = []
+            for k in range(ne):
+                el = mbs.AddObject(ObjectANCFCable2D(
+                    nodeNumbers=[nodes[k], nodes[k + 1]], length=le, massPerLength=link.rhoA,
+                    bendingStiffness=link.EI, axialStiffness=link.EA,
+                    bendingDamping=link.bending_damping))
+                elements.append(el)
+                add_gravity(el)
+            clamp(hub_body, nodes[0])
+            tip_node = tip_body = None
+            if i < n - 1 or not tip.is_empty:
+                tip_node, tip_body = add_frame(pos[i + 1], phi[i], vel[i + 1], omega[i],
+                                               tip.mass, tip.inertia)
+                clamp(tip_body, nodes[-1])
+            links.append(LinkHandles(i, "flexible", tuple(nodes), tuple(elements), le,
+                                     hub_node, hub_body, tip_node, tip_body, 0.0))
+        else:
+            rl = link.as_rigid()
+            length = rl.length
+            m = rl.mass + hub.hub_mass + tip.mass
+            c = (rl.mass * 0.5 * length + tip.mass * length) / m
+            j_c = (rl.inertia + rl.mass * (0.5 * length - c) ** 2 + hub.hub_inertia
+                   + hub.hub_mass * c**2 + tip.inertia + tip.mass * (length - c) ** 2)
+            p = pos[i] + c * e_ax
+            v = vel[i] + omega[i] * c * e_perp
+            node, body = add_frame(p, phi[i], v, omega[i], m, j_c)
+            rigid_mass[i] = (m, j_c)
+            links.append(LinkHandles(i, "rigid", (node,), (body,), length,
+                                     node, body, None, None, -c))
+
+    joints = []
+    sensors_list = []
+    for i in range(n):
+        jd = chain.joints[i]
+        lk = links[i]
+        if lk.kind == "flexible":
+            outer_node, outer_body, outer_local = lk.hub_node, lk.hub_body, 0.0
+        else:
+            outer_node, outer_body, outer_local = lk.nodes[0], lk.elements[0], lk.base_offset
+        m_outer_pos = mbs.AddMarker(MarkerBodyPosition(bodyNumber=outer_body,
+                                                       localPosition=[outer_local, 0.0, 0.0]))
+        m_outer = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=outer_node, coordinate=2))
+        if i == 0:
+            m_inner_pos, m_inner = m_ground_base, m_ground_coord
+            ref_inner = 0.0
+            inner_point = None
+        else:
+            pl = links[i - 1]
+            if pl.kind == "flexible":
+                inner_node, inner_body, inner_local = pl.tip_node, pl.tip_body, 0.0
+            else:
+                inner_node, inner_body = pl.nodes[0], pl.elements[0]
+                inner_local = chain.links[i - 1].length + pl.base_offset
+            m_inner_pos = mbs.AddMarker(MarkerBodyPosition(
+                bodyNumber=inner_body, localPosition=[inner_local, 0.0, 0.0]))
+            m_inner = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=inner_node, coordinate=2))
+            ref_inner = phi[i - 1]
+            inner_point = (inner_node, inner_local)
+        revolute_points.append((inner_point, (outer_node, outer_local)))
+        ref_angle = phi[i] - ref_inner
+        revolute = mbs.AddObject(RevoluteJoint2D(markerNumbers=[m_inner_pos, m_outer_pos]))
+        spring = None
+        if jd.spring_stiffness > 0.0 or jd.damping > 0.0:
+            spring = mbs.AddObject(CoordinateSpringDamper(
+                markerNumbers=[m_inner, m_outer], stiffness=jd.spring_stiffness,
+                damping=jd.damping, offset=jd.spring_rest_angle - ref_angle))
+        lock = None
+        if jd.lock is not None or i in held:
+            lock = mbs.AddObject(CoordinateConstraint(
+                markerNumbers=[m_inner, m_outer], offset=0.0, activeConnector=i in held))
+        loads = [mbs.AddLoad(LoadCoordinate(markerNumber=m_outer, load=0.0))]
+        if i > 0:
+            loads.append(mbs.AddLoad(LoadCoordinate(markerNumber=m_inner, load=0.0)))
+        if callable(jd.torque):
+            f = jd.torque
+            mbs.SetLoadParameter(loads[0], "loadUserFunction",
+                                 lambda mbs_, t, load, f=f: float(f(t)))
+            if i > 0:
+                mbs.SetLoadParameter(loads[1], "loadUserFunction",
+                                     lambda mbs_, t, load, f=f: -float(f(t)))
+        elif jd.torque != 0.0:
+            mbs.SetLoadParameter(loads[0], "load", jd.torque)
+            if i > 0:
+                mbs.SetLoadParameter(loads[1], "load", -jd.torque)
+        control = ()
+        if control_loads:
+            control = [mbs.AddLoad(LoadCoordinate(markerNumber=m_outer, load=0.0))]
+            if i > 0:
+                control.append(mbs.AddLoad(LoadCoordinate(markerNumber=m_inner, load=0.0)))
+            control = tuple(control)
+        joints.append(JointHandles(i, revolute, spring, lock, m_inner, m_outer,
+                                   tuple(loads), float(ref_angle), control))
+
+    if sensors:
+        all_nodes = []
+        for lk in links:
+            if lk.kind == "flexible":
+                all_nodes.append(lk.hub_node)
+                all_nodes.extend(lk.nodes)
+                if lk.tip_node is not None:
+                    all_nodes.append(lk.tip_node)
+            else:
+                all_nodes.extend(lk.nodes)
+        for node in all_nodes:
+            s_q = mbs.AddSensor(SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False,
+                                           outputVariableType=exu.OutputVariableType.Coordinates))
+            s_v = mbs.AddSensor(SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False,
+                                           outputVariableType=exu.OutputVariableType.Coordinates_t))
+            sensors_list.append((node, s_q, s_v))
+
+    model = ChainModel(chain=chain, variant=variant, system_container=sc, mbs=mbs,
+                       links=tuple(links), joints=tuple(joints), ground=ground,
+                       sensors=tuple(sensors_list), held=held, _rigid_mass=rigid_mass,
+                       _clamp_nodes=clamp_nodes, _revolute_points=revolute_points)
+    mbs.Assemble()
+    model._finish()
+
+    if state is not None or held:
+        if state is None:
+            q, v = model.current_state(exu.ConfigurationType.Initial)
+        else:
+            q = np.asarray(state[0], dtype=float)
+            v = np.asarray(state[1], dtype=float)
+            if q.shape != (model.ode2_size,) or v.shape != (model.ode2_size,):
+                raise ValueError(
+                    f"state has shapes {q.shape}, {v.shape}; this model needs "
+                    f"({model.ode2_size},) for both (same chain and variant)")
+        disp = q - model.reference
+        for node, idx in model._node_index.items():
+            mbs.SetNodeParameter(node, "initialCoordinates", list(disp[idx]))
+            mbs.SetNodeParameter(node, "initialVelocities", list(v[idx]))
+        theta_now = model.joint_angles(q)
+        for j in held:
+            jh = model.joints[j]
+            mbs.SetObjectParameter(jh.lock, "offset", float(theta_now[j] - jh.reference_angle))
+            mbs.SetObjectParameter(jh.lock, "activeConnector", True)
+        mbs.Assemble()
+        model._finish()
+    return model
+
+
+@dataclass(frozen=True)
+class ChainModes:
+    """Linearised natural frequencies of a chain configuration.
+
+    Attributes
+    ----------
+    omega_rad_s : numpy.ndarray
+        Bending (elastic) circular frequencies [rad/s], ascending; rigid-body modes (ω² ≈ 0
+        from free joints without springs) and axial modes excluded.
+    axial_omega_rad_s : numpy.ndarray
+        Frequencies of the modes classified as axial [rad/s].
+    rigid_body_modes : int
+        Number of eigenvalues with |ω²| below ``zero_tolerance`` (mechanism modes).
+    transverse_share : numpy.ndarray
+        Transverse share of each returned bending mode (1 = pure bending).
+    held : tuple of int
+        Joints held fixed for the analysis.
+    variant : str
+        Model variant.
+    """
+
+    omega_rad_s: np.ndarray
+    axial_omega_rad_s: np.ndarray
+    rigid_body_modes: int
+    transverse_share: np.ndarray
+    held: tuple
+    variant: str
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        """f = ω/2π [Hz]."""
+        return self.omega_rad_s / (2.0 * math.pi)
+
+
+def chain_modes(
+    chain: Chain,
+    state: tuple[np.ndarray, np.ndarray] | None = None,
+    held: Sequence[int] = (),
+    variant: str = "flexible",
+    zero_tolerance: float = 1e-6,
+) -> ChainModes:
+    """Natural frequencies of the chain linearised about a configuration.
+
+    A fresh model of the same chain is built whose initial state is ``state`` (default: the
+    described initial configuration), with the joints in ``held`` locked at their current
+    angles; Exudyn's ``ComputeODE2Eigenvalues`` (dense, constraints projected out by SVD)
+    gives the undamped eigenvalues of the model linearised about that configuration with the
+    velocities ignored (no centrifugal stiffening; the stiffness includes the springs and the
+    geometric stiffness of the current deformation).
+
+    Classification (own code, not :mod:`flexexu.ancf_link`'s, which assumes one straight link
+    on the x axis): every cable node's displacement in the eigenvector is split into its
+    component along the local tangent of its link (axial) and across it (transverse), slopes
+    weighted by the element length; share = transverse/(transverse + axial). Modes with share
+    >= :data:`BENDING_SHARE_THRESHOLD` are bending. For straight (or folded, collinear) links
+    the two sets decouple exactly; for other configurations they mix weakly.
+
+    Parameters
+    ----------
+    chain : Chain
+        The description (same one the state belongs to).
+    state : (q, v) or None
+        Total coordinates and velocities, e.g. ``RunResult.final_state``.
+    held : sequence of int
+        Joints to hold (e.g. those locked during a run).
+    variant : str
+        "flexible" or "rigid".
+    zero_tolerance : float
+        |ω²| [rad²/s²] below which a mode counts as a rigid-body (mechanism) mode.
+
+    Returns
+    -------
+    ChainModes
+    """
+    model = build_chain(chain, variant=variant, held=held, state=state, sensors=False)
+    mbs = model.mbs
+    lam, vec = mbs.ComputeODE2Eigenvalues(simulationSettings=quiet_settings(),
+                                          useAbsoluteValues=False)
+    lam = np.asarray(lam, dtype=float)
+    vec = np.asarray(vec, dtype=float)
+    q, _ = model.current_state(exu.ConfigurationType.Initial)
+    transverse = np.zeros(lam.size)
+    axial = np.zeros(lam.size)
+    for lk in model.links:
+        if lk.kind != "flexible":
+            continue
+        le = lk.element_length
+        for node in lk.nodes:
+            idx = model._node_index[node]
+            t = q[idx[2:4]]
+            t = t / np.linalg.norm(t)
+            nrm = np.array([-t[1], t[0]])
+            if vec.size == 0:
+                continue
+            dp, ds = vec[idx[0:2], :], le * vec[idx[2:4], :]
+            axial += (t @ dp) ** 2 + (t @ ds) ** 2
+            transverse += (nrm @ dp) ** 2 + (nrm @ ds) ** 2
+    total = transverse + axial
+    share = np.where(total > 0.0, transverse / np.where(total > 0, total, 1.0), 1.0)
+    rigid = np.abs(lam) < zero_tolerance
+    bending = (share >= BENDING_SHARE_THRESHOLD) & ~rigid
+    axial_m = (share < BENDING_SHARE_THRESHOLD) & ~rigid
+    order = np.argsort(lam)
+    b = [i for i in order if bending[i]]
+    a = [i for i in order if axial_m[i]]
+    return ChainModes(
+        omega_rad_s=np.sqrt(np.clip(lam[b], 0.0, None)),
+        axial_omega_rad_s=np.sqrt(np.clip(lam[a], 0.0, None)),
+        rigid_body_modes=int(np.count_nonzero(rigid)),
+        transverse_share=share[b],
+        held=tuple(held),
+        variant=variant,
+    )

@@ -1,0 +1,585 @@
+"""Run a :class:`flexexu.chain.Chain` in Exudyn: solver set-up, lock events, bookkeeping.
+
+Time integration
+----------------
+Generalized-α (``exu.MainSolverImplicitSecondOrder``), spectral radius ρ∞ = 0.7 by default,
+modified Newton with ``absoluteTolerance = 1e-8`` and ``relativeTolerance = 1e-6`` (the Exudyn
+defaults 1e-10/1e-8 stalled on this kind of model, EXUDYN_NOTES). The step h is the user's or,
+for flexible links, ``2π / (steps_per_period · ω_r)`` with ω_r the highest clamped–free bending
+frequency of mode ``retained_modes`` over all links (the retained modes are resolved with
+``steps_per_period`` steps per period, higher ones are damped by ρ∞ < 1). Rigid chains use
+``min(2e-3, 2π/(steps_per_period · ω_max))`` with ω_max from the linearised rigid chain.
+
+Lock events (EXUDYN_NOTES, "Landing on a lock event")
+-----------------------------------------------------
+While any lock is armed a PostNewton user function compares each armed joint angle at the
+start and end of the step. A step that crossed the lock angle (in its direction) farther than
+``landing_tolerance`` is rejected and retried with the step length at which the cubic Hermite
+interpolant of (θ, θ') over the step crosses the angle. A step that ends within
+``landing_tolerance`` of the lock angle is accepted and the solve stops (PostStep). If the
+predicted landing step is shorter than ``min_landing_step``, the event state is instead the
+start-of-step state extrapolated to the predicted crossing (q + v δt + ½ a δt², v + a δt),
+because index-3 generalized-α steps of ~1e-9 s corrupt velocities.
+
+At the event: positions are kept, the lock is switched on at the *current* angle (offset =
+current relative angle), and the velocities are projected plastically,
+
+    M v⁺ + Gᵀ μ = M v⁻,   G v⁺ = 0,
+
+with G the Jacobian of all active constraints (clamps, revolute joints, active locks, the new
+lock), i.e. ``v⁺ = v − M⁻¹Gᵀ(G M⁻¹ Gᵀ)⁻¹ G v`` written as a saddle-point solve (hub or tip bodies
+may be massless). The only external impulse is the lock's torque impulse at its joint
+(SPEC §8: M Δq̇ = H); the rest are internal joint reactions. The state is then written to the
+Initial configuration and a new solve starts at the event time (so the restart computes
+accelerations consistent with the lock).
+
+Bookkeeping
+-----------
+Node sensors (stored in memory, written every ``output_interval``) record the whole state; all
+series (joint angles and rates, link-end positions, gauge strains, kinetic, strain, spring and
+gravity energy, angular momentum about the base joint) are computed after the solve from the
+recorded coordinates by :class:`flexexu.chain_builder.ChainModel`, so no Python runs in the time
+loop unless a lock is armed or a controller is given.
+
+Controller torques
+------------------
+``controller(t, state) -> torques`` (one torque per joint [N m]) is called in a PreStep user
+function at the start of every step with the state at that instant; the torque is held constant
+over the step (zero-order hold, explicit: high derivative gains can destabilise it).
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import exudyn as exu
+import numpy as np
+
+from flexexu._checks import require_int_at_least, require_positive
+from flexexu.chain import Chain, FlexibleLink
+from flexexu.chain_builder import ChainModel, build_chain, quiet_settings
+
+__all__ = [
+    "SolverError",
+    "LockEvent",
+    "ChainState",
+    "RunResult",
+    "simulate",
+    "default_step",
+    "hermite_crossing",
+]
+
+# clamped–free roots β_k (k = 1..4); higher ones (2k−1)π/2 to better than 1e-7
+_CLAMPED_FREE_BETA = (1.8751040687, 4.6940911330, 7.8547574382, 10.9955407349)
+
+
+class SolverError(RuntimeError):
+    """The Exudyn solve failed (Newton did not converge, NaN state, ...)."""
+
+
+@dataclass(frozen=True)
+class LockEvent:
+    """One lock engagement.
+
+    Attributes
+    ----------
+    time : float
+        Event time [s] (where the computed trajectory crosses the lock angle).
+    joint : int
+        Joint that locked.
+    lock_angle : float
+        Nominal lock angle [rad].
+    locked_angle : float
+        Angle at which the lock was switched on (the current angle) [rad].
+    landing_residual : float
+        |locked_angle − lock_angle| [rad].
+    rate_before : float
+        Joint rate just before the lock [rad/s].
+    impulse : float
+        Torque impulse of the lock on the outer link [N m s] (the inner one gets −impulse).
+    ke_before, ke_after : float
+        Kinetic energy before and after the plastic projection [J].
+    angular_momentum_before, angular_momentum_after : float
+        Angular momentum about the base joint before and after [kg m²/s].
+    rejected_steps : int
+        Steps rejected while landing.
+    extrapolated : bool
+        True if the event state was extrapolated from the start of a step (predicted
+        landing step shorter than ``min_landing_step``).
+    """
+
+    time: float
+    joint: int
+    lock_angle: float
+    locked_angle: float
+    landing_residual: float
+    rate_before: float
+    impulse: float
+    ke_before: float
+    ke_after: float
+    angular_momentum_before: float
+    angular_momentum_after: float
+    rejected_steps: int
+    extrapolated: bool = False
+
+    @property
+    def energy_loss(self) -> float:
+        """Kinetic energy removed by the lock [J] (>= 0)."""
+        return self.ke_before - self.ke_after
+
+
+@dataclass(frozen=True)
+class ChainState:
+    """State handed to a controller.
+
+    Attributes
+    ----------
+    t : float
+        Time [s].
+    joint_angles, joint_rates : numpy.ndarray
+        Relative joint angles [rad] and rates [rad/s].
+    coordinates, velocities : numpy.ndarray
+        Total ODE2 coordinates and velocities of the Exudyn model.
+    model : ChainModel
+        The model (for further evaluations, e.g. ``model.tip_positions(coordinates)``).
+    """
+
+    t: float
+    joint_angles: np.ndarray
+    joint_rates: np.ndarray
+    coordinates: np.ndarray
+    velocities: np.ndarray
+    model: ChainModel = field(repr=False)
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """Result of :func:`simulate`.
+
+    Time series (first axis = output sample). At every lock event two samples share the event
+    time: the state just before and just after the plastic projection.
+
+    Attributes
+    ----------
+    chain : Chain
+        The simulated description.
+    variant : str
+        "flexible" or "rigid".
+    t : numpy.ndarray
+        Times [s].
+    joint_angles, joint_rates : numpy.ndarray
+        (nt, n_joints) relative joint angles [rad] and rates [rad/s].
+    tip_positions : numpy.ndarray
+        (nt, n_links, 2) position of every link's end [m].
+    gauge_names : tuple of str
+    gauge_strains : numpy.ndarray
+        (nt, n_gauges) surface strain (thickness/2)·κ [-] (NaN on rigid links).
+    kinetic_energy, strain_energy, spring_energy, gravity_energy : numpy.ndarray
+        Energies [J].
+    angular_momentum : numpy.ndarray
+        Angular momentum about the base joint [kg m²/s].
+    events : tuple of LockEvent
+    locked : tuple of int
+        Joints locked (or held) at the end.
+    coordinates, velocities : numpy.ndarray
+        (nt, n) total ODE2 coordinates and velocities.
+    settings : dict
+        Step, spectral radius, tolerances and counters used.
+    wall_time : float
+        Wall-clock time of the run [s].
+    model : ChainModel
+        The Exudyn model (its state is the final one).
+    """
+
+    chain: Chain
+    variant: str
+    t: np.ndarray
+    joint_angles: np.ndarray
+    joint_rates: np.ndarray
+    tip_positions: np.ndarray
+    gauge_names: tuple
+    gauge_strains: np.ndarray
+    kinetic_energy: np.ndarray
+    strain_energy: np.ndarray
+    spring_energy: np.ndarray
+    gravity_energy: np.ndarray
+    angular_momentum: np.ndarray
+    events: tuple
+    locked: tuple
+    coordinates: np.ndarray = field(repr=False)
+    velocities: np.ndarray = field(repr=False)
+    settings: dict = field(default_factory=dict)
+    wall_time: float = 0.0
+    model: ChainModel | None = field(default=None, repr=False)
+
+    @property
+    def total_energy(self) -> np.ndarray:
+        """Kinetic + strain + spring + gravity energy [J]."""
+        return self.kinetic_energy + self.strain_energy + self.spring_energy + self.gravity_energy
+
+    @property
+    def final_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """(q, v) at the end of the run (for :func:`flexexu.chain_builder.chain_modes`)."""
+        return self.coordinates[-1].copy(), self.velocities[-1].copy()
+
+    def lock_time(self, joint: int) -> float | None:
+        """Time [s] at which ``joint`` locked (None if it did not)."""
+        for ev in self.events:
+            if ev.joint == joint:
+                return ev.time
+        return None
+
+    def gauge(self, name: str) -> np.ndarray:
+        """Strain series of the gauge called ``name``."""
+        try:
+            return self.gauge_strains[:, self.gauge_names.index(name)]
+        except ValueError:
+            raise ValueError(f"gauge {name!r} not in {self.gauge_names}") from None
+
+
+def hermite_crossing(a0: float, a1: float, d0: float, d1: float, h: float, target: float
+                     ) -> float:
+    """Time s in [0, h] [s] where the cubic Hermite interpolant through (0, a0, d0) and
+    (h, a1, d1) (values [rad], slopes [rad/s]) first reaches ``target``; linear interpolation
+    if the cubic has no root in the interval (cannot happen when a0, a1 bracket the target)."""
+    p0, p1 = a0 - target, a1 - target
+    m0, m1 = d0 * h, d1 * h
+    # p(u) = (2u³ − 3u² + 1) p0 + (u³ − 2u² + u) m0 + (−2u³ + 3u²) p1 + (u³ − u²) m1
+    c3 = 2 * p0 + m0 - 2 * p1 + m1
+    c2 = -3 * p0 - 2 * m0 + 3 * p1 - m1
+    c1 = m0
+    c0 = p0
+    roots = np.roots([c3, c2, c1, c0]) if abs(c3) + abs(c2) > 0 else np.roots([c1, c0])
+    real = sorted(r.real for r in roots if abs(r.imag) <= 1e-12 and -1e-12 <= r.real <= 1 + 1e-12)
+    if real:
+        u = min(max(real[0], 0.0), 1.0)
+    else:
+        u = p0 / (p0 - p1) if p0 != p1 else 1.0
+    return u * h
+
+
+def default_step(chain: Chain, variant: str = "flexible", retained_modes: int = 2,
+                 steps_per_period: float = 20.0) -> float:
+    """Default time step [s] (see the module docstring)."""
+    retained_modes = require_int_at_least("retained_modes", retained_modes, 1)
+    steps_per_period = require_positive("steps_per_period", steps_per_period)
+    omega = 0.0
+    if variant == "flexible":
+        for link in chain.links:
+            if isinstance(link, FlexibleLink):
+                k = min(retained_modes, 2 * link.elements)
+                beta = (_CLAMPED_FREE_BETA[k - 1] if k <= len(_CLAMPED_FREE_BETA)
+                        else (2 * k - 1) * math.pi / 2)
+                omega = max(omega, beta**2 * math.sqrt(link.EI / link.rhoA) / link.length**2)
+    if omega > 0.0:
+        return 2 * math.pi / (steps_per_period * omega)
+    # rigid: highest frequency of the linearised chain (springs on the relative angles)
+    from flexexu.rigid_chain import RigidChainModel  # local: keeps import order simple
+
+    rc = RigidChainModel.from_chain(chain)
+    w = rc.linear_frequencies(chain.initial_angles)
+    wmax = float(np.max(w)) if w.size else 0.0
+    h = 2e-3
+    if wmax > 0.0:
+        h = min(h, 2 * math.pi / (steps_per_period * wmax))
+    return h
+
+
+def _settings(h, t0, t_end, rho, atol, rtol, output_interval) -> exu.SimulationSettings:
+    ss = quiet_settings()
+    ti = ss.timeIntegration
+    ti.startTime = t0
+    ti.endTime = t_end
+    ti.numberOfSteps = max(1, int(math.ceil((t_end - t0) / h - 1e-9)))
+    ti.generalizedAlpha.spectralRadius = rho
+    ti.newton.useModifiedNewton = True
+    ti.newton.absoluteTolerance = atol
+    ti.newton.relativeTolerance = rtol
+    ti.adaptiveStep = True
+    ti.minimumStepSize = 1e-12
+    ti.discontinuous.iterationTolerance = 0.5
+    ti.discontinuous.maxIterations = 1
+    ti.discontinuous.ignoreMaxIterations = False
+    ti.discontinuous.useRecommendedStepSize = True
+    ss.solution.sensors.active = True
+    ss.solution.sensors.writePeriod = output_interval
+    ss.linearSolver.ignoreSingularJacobian = False
+    return ss
+
+
+class _LockWatch:
+    """PostNewton / PostStep user functions that land armed locks."""
+
+    def __init__(self, model: ChainModel, armed: dict, tol: float, min_step: float):
+        self.model = model
+        self.armed = armed  # joint -> Lock
+        self.tol = tol
+        self.min_step = min_step
+        self.pending = None
+        self.rejections = 0
+        self.sd = model.mbs.systemData
+        self.outer = model._outer_index
+        self.inner = model._inner_index
+        self.ref = np.array([jh.reference_angle for jh in model.joints])
+        self.joints = sorted(armed)
+        self.cur = exu.ConfigurationType.Current
+        self.sos = exu.ConfigurationType.StartOfStep
+
+    def _angles(self, x, joints, ref=True):
+        out = x[self.outer[joints]]
+        inn = self.inner[joints]
+        out = out - np.where(inn >= 0, x[np.maximum(inn, 0)], 0.0)
+        return out + self.ref[joints] if ref else out
+
+    def post_newton(self, mbs, t):
+        sd = self.sd
+        js = self.joints
+        q1 = sd.GetODE2Coordinates(self.cur)
+        q0 = sd.GetODE2Coordinates(self.sos)
+        a1 = self._angles(q1, js)
+        a0 = self._angles(q0, js)
+        for k, j in enumerate(js):
+            lock = self.armed[j]
+            err1 = a1[k] - lock.angle
+            crossed = lock.crossed(a0[k], a1[k])
+            if not crossed:
+                continue
+            if abs(err1) <= self.tol:
+                self.pending = (j, float(t), None)
+                return [0.0, -1.0]
+            t0 = sd.GetTime(self.sos)
+            h = t - t0
+            v1 = sd.GetODE2Coordinates_t(self.cur)
+            v0 = sd.GetODE2Coordinates_t(self.sos)
+            d1 = self._angles(v1, [j], ref=False)[0]
+            d0 = self._angles(v0, [j], ref=False)[0]
+            s = hermite_crossing(a0[k], a1[k], d0, d1, h, lock.angle)
+            if s < self.min_step:
+                # too short a step for index-3 generalized-α: extrapolate from step start
+                acc = sd.GetODE2Coordinates_tt(self.sos)
+                q = np.asarray(q0) + np.asarray(v0) * s + 0.5 * np.asarray(acc) * s * s
+                v = np.asarray(v0) + np.asarray(acc) * s
+                self.pending = (j, float(t0 + s), (q, v))
+                return [0.0, -1.0]
+            self.rejections += 1
+            return [1.0, s]
+        return [0.0, -1.0]
+
+    def post_step(self, mbs, t):
+        return self.pending is None
+
+
+def _project(model: ChainModel, q, v, active: Sequence[int], new_joint: int):
+    """Plastic projection; returns (v⁺, lock impulse)."""
+    g = model.constraint_jacobian(q, active)
+    m = model.mass_matrix
+    n = m.shape[0]
+    k = g.shape[0]
+    kkt = np.zeros((n + k, n + k))
+    kkt[:n, :n] = m
+    kkt[:n, n:] = g.T
+    kkt[n:, :n] = g
+    rhs = np.concatenate([m @ v, np.zeros(k)])
+    sol = np.linalg.solve(kkt, rhs)
+    v_plus = sol[:n]
+    mu = sol[n:]
+    # the lock row is e_outer − e_inner: its multiplier is the torque impulse (sign: on outer)
+    row = model.lock_row_index(active, new_joint)
+    return v_plus, -float(mu[row])
+
+
+def simulate(
+    chain: Chain,
+    end_time: float,
+    step: float | None = None,
+    variant: str = "flexible",
+    output_interval: float | None = None,
+    spectral_radius: float = 0.7,
+    controller: Callable[[float, ChainState], Sequence[float]] | None = None,
+    held: Sequence[int] = (),
+    absolute_tolerance: float = 1e-8,
+    relative_tolerance: float = 1e-6,
+    landing_tolerance: float = 1e-8,
+    min_landing_step: float = 1e-7,
+    retained_modes: int = 2,
+    steps_per_period: float = 20.0,
+    max_events: int = 100,
+) -> RunResult:
+    """Simulate ``chain`` from t = 0 to ``end_time`` with lock events.
+
+    Parameters
+    ----------
+    chain : Chain
+        The description (initial state = its joints' initial angles and rates).
+    end_time : float
+        Final time [s], > 0.
+    step : float, optional
+        Time step h [s]; default :func:`default_step`.
+    variant : str
+        "flexible" (ANCF links) or "rigid" (every link a rigid body).
+    output_interval : float, optional
+        Sampling period of the recorded series [s]; default max(h, end_time/2000).
+    spectral_radius : float
+        Generalized-α ρ∞ in [0, 1]; default 0.7.
+    controller : callable, optional
+        ``controller(t, ChainState) -> torques`` (one per joint [N m]), zero-order hold per step.
+    held : sequence of int
+        Joints held locked from the start (at their initial angle).
+    absolute_tolerance, relative_tolerance : float
+        Newton tolerances.
+    landing_tolerance : float
+        Max |θ − θ_lock| [rad] at which a lock is switched on.
+    min_landing_step : float
+        Shortest landing step [s]; a shorter predicted landing is extrapolated instead.
+    retained_modes, steps_per_period
+        Rule of the default step (see the module docstring).
+    max_events : int
+        Safety limit on the number of lock events.
+
+    Returns
+    -------
+    RunResult
+
+    Raises
+    ------
+    SolverError
+        If Newton fails (the step cannot be reduced further) or the state becomes NaN.
+    """
+    wall0 = _time.perf_counter()
+    end_time = require_positive("end_time", end_time)
+    if not 0.0 <= spectral_radius <= 1.0:
+        raise ValueError(f"spectral_radius = {spectral_radius!r} must be in [0, 1]")
+    h = default_step(chain, variant, retained_modes, steps_per_period) if step is None else \
+        require_positive("step", step)
+    if output_interval is None:
+        output_interval = max(h, end_time / 2000.0)
+    output_interval = require_positive("output_interval", output_interval)
+    require_positive("landing_tolerance", landing_tolerance)
+    if controller is not None and not callable(controller):
+        raise ValueError(f"controller = {controller!r} must be callable or None")
+
+    model = build_chain(chain, variant=variant, held=held, control_loads=controller is not None)
+    mbs = model.mbs
+    sd = mbs.systemData
+    armed = {j: jd.lock for j, jd in enumerate(chain.joints)
+             if jd.lock is not None and j not in model.held}
+    active = list(model.held)
+    events = []
+    rows_t, rows_q, rows_v = [], [], []
+    solver = exu.MainSolverImplicitSecondOrder()
+    t0 = 0.0
+    counters = {"segments": 0, "rejected_landing_steps": 0}
+
+    if controller is not None:
+        def pre_step(mbs_, t):
+            q, v = model.current_state()
+            th = model.joint_angles(q)
+            w = model.joint_rates(v)
+            tau = np.asarray(controller(t, ChainState(t, th, w, q, v, model)), dtype=float)
+            if tau.shape != (chain.n_links,):
+                raise ValueError(f"controller returned torques of shape {tau.shape}; "
+                                 f"need ({chain.n_links},)")
+            for jh, tj in zip(model.joints, tau):
+                mbs_.SetLoadParameter(jh.control_loads[0], "load", float(tj))
+                if len(jh.control_loads) > 1:
+                    mbs_.SetLoadParameter(jh.control_loads[1], "load", -float(tj))
+            return True
+        mbs.SetPreStepUserFunction(pre_step)
+
+    while True:
+        watch = None
+        if armed:
+            watch = _LockWatch(model, armed, landing_tolerance, min_landing_step)
+            mbs.SetPostNewtonUserFunction(watch.post_newton)
+            mbs.SetPostStepUserFunction(watch.post_step)
+        else:
+            mbs.SetPostNewtonUserFunction(0)
+            mbs.SetPostStepUserFunction(0)
+        ss = _settings(h, t0, end_time, spectral_radius, absolute_tolerance,
+                       relative_tolerance, output_interval)
+        try:
+            ok = solver.SolveSystem(mbs, ss)
+        except Exception as exc:  # Exudyn raises on user-function errors
+            raise SolverError(f"Exudyn solve from t = {t0:.6g} s failed: {exc}") from exc
+        counters["segments"] += 1
+        tt, qq, vv = model.recorded_states()
+        if not ok or solver.output.simulationStoppedByUser:
+            if watch is None or watch.pending is None:
+                raise SolverError(
+                    f"Exudyn solve stopped at t = {solver.it.currentTime:.6g} s of "
+                    f"{end_time:g} s (Newton failed or step reduction exhausted, h = {h:g} s): "
+                    f"{solver.GetErrorString()}")
+        q_end, v_end = model.current_state()
+        if not (np.all(np.isfinite(q_end)) and np.all(np.isfinite(v_end))):
+            raise SolverError(f"state became NaN/inf before t = {solver.it.currentTime:.6g} s")
+        if watch is not None:
+            counters["rejected_landing_steps"] += watch.rejections
+        if watch is None or watch.pending is None:
+            keep = tt <= end_time + 1e-12
+            rows_t.append(tt[keep])
+            rows_q.append(qq[keep])
+            rows_v.append(vv[keep])
+            break
+        joint, t_ev, extrap = watch.pending
+        if extrap is not None:
+            q_ev = np.asarray(extrap[0]) + model.reference
+            v_ev = np.asarray(extrap[1])
+        else:
+            q_ev, v_ev = q_end, v_end
+        keep = tt < t_ev - 1e-12
+        rows_t.append(np.concatenate([tt[keep], [t_ev]]))
+        rows_q.append(np.vstack([qq[keep], q_ev]))
+        rows_v.append(np.vstack([vv[keep], v_ev]))
+        # switch on the lock at the current angle, project, restart
+        theta = model.joint_angles(q_ev)
+        lock = armed.pop(joint)
+        jh = model.joints[joint]
+        mbs.SetObjectParameter(jh.lock, "offset", float(theta[joint] - jh.reference_angle))
+        mbs.SetObjectParameter(jh.lock, "activeConnector", True)
+        active.append(joint)
+        v_plus, impulse = _project(model, q_ev, v_ev, active, joint)
+        ev = LockEvent(
+            time=t_ev, joint=joint, lock_angle=lock.angle, locked_angle=float(theta[joint]),
+            landing_residual=abs(float(theta[joint]) - lock.angle),
+            rate_before=float(model.joint_rates(v_ev)[joint]), impulse=impulse,
+            ke_before=float(model.kinetic_energy(v_ev)), ke_after=float(model.kinetic_energy(v_plus)),
+            angular_momentum_before=float(model.angular_momentum(q_ev, v_ev)),
+            angular_momentum_after=float(model.angular_momentum(q_ev, v_plus)),
+            rejected_steps=watch.rejections, extrapolated=extrap is not None)
+        events.append(ev)
+        if len(events) > max_events:
+            raise SolverError(f"more than max_events = {max_events} lock events")
+        sd.SetODE2Coordinates(q_ev - model.reference, configuration=exu.ConfigurationType.Initial)
+        sd.SetODE2Coordinates_t(v_plus, configuration=exu.ConfigurationType.Initial)
+        t0 = t_ev
+        if end_time - t0 <= 1e-12:
+            rows_t.append(np.array([t_ev]))
+            rows_q.append(q_ev[None, :])
+            rows_v.append(v_plus[None, :])
+            break
+
+    mbs.SetPostNewtonUserFunction(0)
+    mbs.SetPostStepUserFunction(0)
+    if controller is not None:
+        mbs.SetPreStepUserFunction(0)
+    t = np.concatenate(rows_t)
+    q = np.vstack(rows_q)
+    v = np.vstack(rows_v)
+    settings = {"step": h, "spectral_radius": spectral_radius,
+                "absolute_tolerance": absolute_tolerance, "relative_tolerance": relative_tolerance,
+                "landing_tolerance": landing_tolerance, "min_landing_step": min_landing_step,
+                "output_interval": output_interval, **counters}
+    return RunResult(
+        chain=chain, variant=variant, t=t,
+        joint_angles=model.joint_angles(q), joint_rates=model.joint_rates(v),
+        tip_positions=model.tip_positions(q),
+        gauge_names=tuple(g.name for g in chain.gauges), gauge_strains=model.gauge_strains(q),
+        kinetic_energy=model.kinetic_energy(v), strain_energy=model.strain_energy(q),
+        spring_energy=model.spring_energy(q), gravity_energy=model.gravity_energy(q),
+        angular_momentum=model.angular_momentum(q, v), events=tuple(events),
+        locked=tuple(sorted(active)), coordinates=q, velocities=v, settings=settings,
+        wall_time=_time.perf_counter() - wall0, model=model,
+    )
