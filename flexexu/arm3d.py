@@ -59,6 +59,10 @@ __all__ = [
     "build_arm3d",
     "read_arm_state",
     "set_joint_torques",
+    "set_joint_locks",
+    "solve_arm_static",
+    "arm_modes",
+    "ArmModes",
     "simulate_arm",
     "arm_energy",
     "arm_angular_momentum",
@@ -91,6 +95,12 @@ _EZ = np.array([0.0, 0.0, 1.0])
 _EX = np.array([1.0, 0.0, 0.0])
 _ROT_JOINT2_IN_HUB1 = _rot_x(0.5 * math.pi)
 """Frame of hub 2 at θ2 = 0 in hub 1's frame (D-H α1 = +π/2)."""
+
+
+def _cross(a, b) -> np.ndarray:
+    """3-vector cross product (np.cross is ~20× slower on single vectors)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
 
 
 def _triple(name: str, value, check) -> tuple[float, float, float]:
@@ -408,6 +418,9 @@ class Arm3DHandles:
     joint_zero_rotations : tuple of 3 (3, 3) arrays
         Rotation, in the parent body's frame, of the child hub at zero joint angle: joint
         angle θj = angle about z of (A_parent·R0_j)ᵀ·A_child.
+    locks : tuple of 3 (int or None)
+        Joint-lock constraints (ObjectJointGeneric, rotation about the joint axis only) of
+        the joints built locked, else None.
     """
 
     hubs: tuple[HubHandles, HubHandles, HubHandles]
@@ -420,6 +433,7 @@ class Arm3DHandles:
     payload: int | None
     gravity_loads: tuple[int, ...]
     joint_zero_rotations: tuple[np.ndarray, np.ndarray, np.ndarray]
+    locks: tuple = (None, None, None)
 
 
 @dataclass
@@ -441,6 +455,7 @@ class Arm3DModel:
     parameters: ThreeRArmParameters
     configuration: ArmConfiguration
     torques: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    _layout: dict = field(default_factory=dict, repr=False)
 
 
 @dataclass(frozen=True)
@@ -734,6 +749,7 @@ def _revolute(mbs, parent_body, parent_point, parent_rotation, child_body):
 def build_arm3d(
     parameters: ThreeRArmParameters | None = None,
     configuration: ArmConfiguration | None = None,
+    locked_joints: bool | Sequence[bool] = False,
 ) -> Arm3DModel:
     """Build and assemble the Exudyn model of the 3R arm.
 
@@ -743,6 +759,11 @@ def build_arm3d(
         Physical data and discretisation (default: SPEC §7, 4 elements per link, gravity on).
     configuration : ArmConfiguration, optional
         Initial pose and joint rates (default: θ = (0, π/4, −π/2), at rest).
+    locked_joints : bool or 3 bools
+        Lock joints at their initial angles (a GenericJoint constraining only the rotation
+        about the joint axis, on top of the revolute joint; handles in
+        :attr:`Arm3DHandles.locks`, switchable with ``activeConnector``). For static
+        deflections and eigen-analysis at a fixed pose. Locked joints need zero joint rates.
 
     Returns
     -------
@@ -756,6 +777,16 @@ def build_arm3d(
         raise ValueError(f"parameters = {p!r} must be a ThreeRArmParameters")
     if not isinstance(c, ArmConfiguration):
         raise ValueError(f"configuration = {c!r} must be an ArmConfiguration")
+    if isinstance(locked_joints, bool):
+        locked = (locked_joints,) * 3
+    else:
+        locked = tuple(locked_joints)
+        if len(locked) != 3 or not all(isinstance(b, bool) for b in locked):
+            raise ValueError(f"locked_joints = {locked_joints!r} must be a bool or 3 bools")
+    for j in range(3):
+        if locked[j] and c.joint_rates[j] != 0.0:
+            raise ValueError(f"locked_joints[{j}] is True but joint_rates[{j}] = "
+                             f"{c.joint_rates[j]!r}; a locked joint starts at rest")
     exu, eii = _exu()
     sc, mbs = _quiet_system()
 
@@ -786,6 +817,20 @@ def build_arm3d(
     joint1 = _revolute(mbs, ground, [0.0, 0.0, 0.0], np.eye(3), hub1.body)
     joint2 = _revolute(mbs, hub1.body, [0.0, 0.0, l1], _ROT_JOINT2_IN_HUB1, hub2.body)
     joint3 = _revolute(mbs, tip_frame.body, [0.0, 0.0, 0.0], np.eye(3), hub3.body)
+    locks = []
+    for j, (lock, parent, point, r_zero, child) in enumerate(zip(
+            locked, (ground, hub1.body, tip_frame.body), ([0, 0, 0], [0, 0, l1], [0, 0, 0]),
+            (np.eye(3), _ROT_JOINT2_IN_HUB1, np.eye(3)), (hub1, hub2, hub3))):
+        if not lock:
+            locks.append(None)
+            continue
+        m0 = mbs.AddMarker(eii.MarkerBodyRigid(
+            bodyNumber=parent,
+            localHT=exu.HT(rotation=r_zero @ _rot_z(c.joint_angles[j]), translation=list(point))))
+        m1 = mbs.AddMarker(eii.MarkerBodyRigid(
+            bodyNumber=child.body, localHT=exu.HT(rotation=np.eye(3), translation=[0, 0, 0])))
+        locks.append(mbs.AddObject(eii.ObjectJointGeneric(markerNumbers=[m0, m1],
+                                                          constrainedAxes=[0, 0, 0, 0, 0, 1])))
 
     a = p.clamp_lever
     n = p.elements
@@ -845,9 +890,17 @@ def build_arm3d(
         payload=payload,
         gravity_loads=tuple(gravity_loads),
         joint_zero_rotations=(np.eye(3), _ROT_JOINT2_IN_HUB1.copy(), np.eye(3)),
+        locks=tuple(locks),
     )
+    ref = np.asarray(mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Reference))
+    layout = {
+        "reference": ref,
+        "hubs": [mbs.GetNodeODE2Index(hb.node) for hb in (hub1, hub2, hub3, tip_frame)],
+        "tips": [mbs.GetNodeODE2Index(nodes2[-1]), mbs.GetNodeODE2Index(nodes3[-1])],
+        "zero_rotations": [np.asarray(r).tolist() for r in handles.joint_zero_rotations],
+    }
     return Arm3DModel(system_container=sc, mbs=mbs, handles=handles, parameters=p,
-                      configuration=c)
+                      configuration=c, _layout=layout)
 
 
 # --------------------------------------------------------------------------------------------
@@ -881,39 +934,87 @@ def _node_coordinates(mbs, link: CableLinkHandles, index: int, cfg):
     return q, qt
 
 
+def _mtv(m, x):
+    """mᵀ x for a 3×3 nested list m and a 3-list x (plain floats: ~10× faster than numpy)."""
+    return [m[0][0] * x[0] + m[1][0] * x[1] + m[2][0] * x[2],
+            m[0][1] * x[0] + m[1][1] * x[1] + m[2][1] * x[2],
+            m[0][2] * x[0] + m[1][2] * x[1] + m[2][2] * x[2]]
+
+
+def _lcross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
 def _link_tip_state(beam, hub_kin, tip_q, tip_qt) -> LinkTipState:
     ph, vh, a, w = hub_kin
     r, rs = tip_q[:3], tip_q[3:]
     rt, rst = tip_qt[:3], tip_qt[3:]
-    d = r - ph
-    u = a.T @ d - np.array([beam.length, 0.0, 0.0])
-    ut = a.T @ (rt - vh - np.cross(w, d))
-    s = a.T @ rs
-    st = a.T @ (rst - np.cross(w, rs))
+    d = [r[0] - ph[0], r[1] - ph[1], r[2] - ph[2]]
+    wd = _lcross(w, d)
+    u = _mtv(a, d)
+    u[0] -= beam.length
+    ut = _mtv(a, [rt[0] - vh[0] - wd[0], rt[1] - vh[1] - wd[1], rt[2] - vh[2] - wd[2]])
+    wr = _lcross(w, rs)
+    s = _mtv(a, rs)
+    st = _mtv(a, [rst[0] - wr[0], rst[1] - wr[1], rst[2] - wr[2]])
+    sx2 = s[0] * s[0]
     slope = np.array([s[1] / s[0], s[2] / s[0]])
-    slope_t = np.array([(st[1] * s[0] - s[1] * st[0]) / s[0] ** 2,
-                        (st[2] * s[0] - s[2] * st[0]) / s[0] ** 2])
-    hxy2 = s[0] ** 2 + s[1] ** 2
+    slope_t = np.array([(st[1] * s[0] - s[1] * st[0]) / sx2, (st[2] * s[0] - s[2] * st[0]) / sx2])
+    hxy2 = sx2 + s[1] * s[1]
     hxy = math.sqrt(hxy2)
     phi_z = math.atan2(s[1], s[0])
     phi_z_t = (s[0] * st[1] - s[1] * st[0]) / hxy2
     hxy_t = (s[0] * st[0] + s[1] * st[1]) / hxy
     phi_y = -math.atan2(s[2], hxy)
-    phi_y_t = -(hxy * st[2] - s[2] * hxy_t) / (hxy2 + s[2] ** 2)
+    phi_y_t = -(hxy * st[2] - s[2] * hxy_t) / (hxy2 + s[2] * s[2])
     return LinkTipState(
-        deflection=u[1:].copy(), deflection_rate=ut[1:].copy(), axial=float(u[0]),
+        deflection=np.array(u[1:]), deflection_rate=np.array(ut[1:]), axial=float(u[0]),
         slope=slope, slope_rate=slope_t, rotation=np.array([phi_z, phi_y]),
         rotation_rate=np.array([phi_z_t, phi_y_t]),
     )
 
 
 def _relative_angle(a_parent, r_zero, a_child) -> float:
-    rel = (a_parent @ r_zero).T @ a_child
-    return math.atan2(rel[1, 0], rel[0, 0])
+    """Angle about z of (A_parent·R0)ᵀ·A_child (nested lists / arrays)."""
+    b0 = [sum(a_parent[i][k] * r_zero[k][0] for k in range(3)) for i in range(3)]
+    b1 = [sum(a_parent[i][k] * r_zero[k][1] for k in range(3)) for i in range(3)]
+    c0 = [a_child[0][0], a_child[1][0], a_child[2][0]]
+    return math.atan2(b1[0] * c0[0] + b1[1] * c0[1] + b1[2] * c0[2],
+                      b0[0] * c0[0] + b0[1] * c0[1] + b0[2] * c0[2])
+
+
+def _ep_kinematics(q, v, start):
+    """Position, velocity, rotation matrix (nested list) and global angular velocity of an
+    Euler-parameter node from the total coordinate lists."""
+    pos = q[start:start + 3]
+    vel = v[start:start + 3]
+    p0, p1, p2, p3 = q[start + 3:start + 7]
+    d0, d1, d2, d3 = v[start + 3:start + 7]
+    rot = [
+        [p0 * p0 + p1 * p1 - p2 * p2 - p3 * p3, 2 * (p1 * p2 - p0 * p3), 2 * (p1 * p3 + p0 * p2)],
+        [2 * (p1 * p2 + p0 * p3), p0 * p0 - p1 * p1 + p2 * p2 - p3 * p3, 2 * (p2 * p3 - p0 * p1)],
+        [2 * (p1 * p3 - p0 * p2), 2 * (p2 * p3 + p0 * p1), p0 * p0 - p1 * p1 - p2 * p2 + p3 * p3],
+    ]
+    omega = [2.0 * (-p1 * d0 + p0 * d1 - p3 * d2 + p2 * d3),
+             2.0 * (-p2 * d0 + p3 * d1 + p0 * d2 - p1 * d3),
+             2.0 * (-p3 * d0 - p2 * d1 + p1 * d2 + p0 * d3)]
+    return pos, vel, rot, omega
+
+
+def _axis_rate(w_child, w_parent, rot_child) -> float:
+    return ((w_child[0] - w_parent[0]) * rot_child[0][2] + (w_child[1] - w_parent[1])
+            * rot_child[1][2] + (w_child[2] - w_parent[2]) * rot_child[2][2])
+
+
+_EYE_LIST = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+_ZERO_LIST = [0.0, 0.0, 0.0]
 
 
 def read_arm_state(model: Arm3DModel, configuration: str = "current") -> ArmState:
     """Measured state of the arm.
+
+    Reads the system's coordinate vectors once (two calls into Exudyn) and evaluates the
+    kinematics in plain Python (≈ 0.05 ms); tests check it against Exudyn's node outputs.
 
     Parameters
     ----------
@@ -928,30 +1029,33 @@ def read_arm_state(model: Arm3DModel, configuration: str = "current") -> ArmStat
     """
     exu, _ = _exu()
     cfg = _config(configuration)
-    mbs, h = model.mbs, model.handles
-    k1, k2, k3 = (_body_kinematics(mbs, hub, cfg) for hub in h.hubs)
-    kt = _body_kinematics(mbs, h.tip_frame, cfg)
-    r0 = h.joint_zero_rotations
+    mbs, h, lay = model.mbs, model.handles, model._layout
+    sd = mbs.systemData
+    q = (np.asarray(sd.GetODE2Coordinates(cfg)) + lay["reference"]).tolist()
+    v = np.asarray(sd.GetODE2Coordinates_t(cfg)).tolist()
+    k1, k2, k3, kt = (_ep_kinematics(q, v, i) for i in lay["hubs"])
+    r0 = lay["zero_rotations"]
     angles = np.array([
-        _relative_angle(np.eye(3), r0[0], k1[2]),
+        _relative_angle(_EYE_LIST, r0[0], k1[2]),
         _relative_angle(k1[2], r0[1], k2[2]),
         _relative_angle(kt[2], r0[2], k3[2]),
     ])
     rates = np.array([
-        k1[3] @ k1[2][:, 2],
-        (k2[3] - k1[3]) @ k2[2][:, 2],
-        (k3[3] - kt[3]) @ k3[2][:, 2],
+        _axis_rate(k1[3], _ZERO_LIST, k1[2]),
+        _axis_rate(k2[3], k1[3], k2[2]),
+        _axis_rate(k3[3], kt[3], k3[2]),
     ])
+    i2, i3 = lay["tips"]
+    q2, qt2 = q[i2:i2 + 6], v[i2:i2 + 6]
+    q3, qt3 = q[i3:i3 + 6], v[i3:i3 + 6]
+    t = sd.GetTime(cfg) if cfg != exu.ConfigurationType.Initial else 0.0
     l2, l3 = h.links
-    q2, qt2 = _node_coordinates(mbs, l2, -1, cfg)
-    q3, qt3 = _node_coordinates(mbs, l3, -1, cfg)
-    t = mbs.systemData.GetTime(cfg) if cfg != exu.ConfigurationType.Initial else 0.0
     return ArmState(
         time=float(t),
         joint_angles=angles,
         joint_rates=rates,
-        tip_position=q3[:3].copy(),
-        tip_velocity=qt3[:3].copy(),
+        tip_position=np.array(q3[:3]),
+        tip_velocity=np.array(qt3[:3]),
         links=(_link_tip_state(l2.beam, k2, q2, qt2), _link_tip_state(l3.beam, k3, q3, qt3)),
     )
 
@@ -971,6 +1075,70 @@ def set_joint_torques(model: Arm3DModel, torques: Sequence[float]) -> None:
         for load, direction in loads:
             mbs.SetLoadParameter(load, "loadVector", list(float(tj) * direction))
     model.torques = tau.copy()
+
+
+def set_joint_locks(model: Arm3DModel, active: bool | Sequence[bool]) -> None:
+    """Switch the locks of joints built with ``locked_joints`` on or off.
+
+    Parameters
+    ----------
+    model : Arm3DModel
+    active : bool or 3 bools
+        New state per joint; joints built without a lock must get False.
+    """
+    flags = (active,) * 3 if isinstance(active, bool) else tuple(active)
+    if len(flags) != 3 or not all(isinstance(b, bool) for b in flags):
+        raise ValueError(f"active = {active!r} must be a bool or 3 bools")
+    for j, (lock, flag) in enumerate(zip(model.handles.locks, flags)):
+        if lock is None:
+            if flag:
+                raise ValueError(f"active[{j}] = True but joint {j + 1} was built without a lock")
+            continue
+        model.mbs.SetObjectParameter(lock, "activeConnector", flag)
+
+
+def solve_arm_static(
+    model: Arm3DModel, solver: ArmSolverSettings | None = None, keep_as_initial: bool = True
+) -> ArmState:
+    """Static equilibrium under gravity and the current joint torques.
+
+    Joint 1 has no gravity stiffness, so every joint must be locked (build with
+    ``locked_joints=True``). With ``keep_as_initial`` the equilibrium becomes the initial
+    state of the next :func:`simulate_arm` (at rest); unlock with :func:`set_joint_locks`
+    before driving the joints.
+
+    Returns
+    -------
+    ArmState
+        The static state (elastic deflections under gravity, e.g. the q_fd of SPEC §6).
+
+    Raises
+    ------
+    ValueError
+        If a joint is not locked.
+    RuntimeError
+        If the static solver fails.
+    """
+    exu, _ = _exu()
+    if any(lock is None for lock in model.handles.locks):
+        raise ValueError("solve_arm_static needs all joints locked (build_arm3d(..., "
+                         "locked_joints=True)): joint 1 has no static stiffness otherwise")
+    solver = solver if solver is not None else ArmSolverSettings()
+    s = _simulation_settings(solver, 1.0)
+    s.staticSolver.newton.relativeTolerance = 1e-10
+    s.staticSolver.newton.absoluteTolerance = 1e-12
+    s.staticSolver.verboseMode = 0
+    mbs = model.mbs
+    ok = mbs.SolveStatic(s)
+    if ok is False:
+        raise RuntimeError("static solve of the arm failed")
+    state = read_arm_state(model, "current")
+    if keep_as_initial:
+        sd = mbs.systemData
+        sd.SetODE2Coordinates(sd.GetODE2Coordinates(exu.ConfigurationType.Current),
+                              exu.ConfigurationType.Initial)
+        sd.SetODE2Coordinates_t(np.zeros(sd.ODE2Size()), exu.ConfigurationType.Initial)
+    return state
 
 
 # --------------------------------------------------------------------------------------------
@@ -1361,3 +1529,84 @@ def cable_link_modes(
     return CableLinkModes(omega_rad_s=omega, kinds=kinds, content=content,
                           rigid_body_modes=n_rigid, beam=beam, elements=elements,
                           hub_inertia=hub_inertia, tip=tip)
+
+
+@dataclass(frozen=True)
+class ArmModes:
+    """Natural modes of the whole arm with all joints locked at one pose.
+
+    These are the frequencies of the flexible coordinates at constant q_r (SPEC §6,
+    Ω² = eig(M_ff⁻¹ K)), linearised about the undeformed pose (no gravity pre-stress).
+
+    Attributes
+    ----------
+    omega_rad_s : numpy.ndarray
+        Natural frequencies [rad/s], ascending.
+    content : numpy.ndarray
+        (n, 2, 3): share of each mode's squared *elastic* cable-node displacement (node
+        displacement minus the linearised rigid motion of the link's hub) in link 2 / link 3
+        along that link's hub x (axial), y (in-plane), z (out-of-plane); sums to 1.
+    kinds : tuple of str
+        Dominant entry, e.g. ``"link2:bending_y"`` or ``"link3:axial"``.
+    parameters : ThreeRArmParameters
+    configuration : ArmConfiguration
+    """
+
+    omega_rad_s: np.ndarray
+    content: np.ndarray
+    kinds: tuple[str, ...]
+    parameters: ThreeRArmParameters
+    configuration: ArmConfiguration
+
+
+def arm_modes(
+    parameters: ThreeRArmParameters | None = None,
+    configuration: ArmConfiguration | None = None,
+) -> ArmModes:
+    """Eigen-analysis of the arm with all three joints locked at the configuration's pose.
+
+    Parameters
+    ----------
+    parameters : ThreeRArmParameters, optional
+    configuration : ArmConfiguration, optional
+        Its joint rates are ignored (set to zero).
+
+    Returns
+    -------
+    ArmModes
+    """
+    c = configuration if configuration is not None else ArmConfiguration()
+    c = ArmConfiguration(joint_angles=c.joint_angles)
+    model = build_arm3d(parameters, c, locked_joints=True)
+    mbs, h = model.mbs, model.handles
+    values, vectors = mbs.ComputeODE2Eigenvalues(useAbsoluteValues=True)
+    omega = np.sqrt(np.abs(np.asarray(values, dtype=float)))
+    vec = np.asarray(vectors, dtype=float)
+    order = np.argsort(omega)
+    omega, vec = omega[order], vec[:, order]
+    from exudyn.rigidBodyUtilities import EulerParameters2G
+
+    rots, origins, _ = rigid_frames(model.parameters, c.joint_angles)
+    content = np.zeros((len(omega), 2, 3))
+    for li, link in enumerate(h.links):
+        # elastic part: node displacement minus the hub's linearised rigid motion
+        hub = h.hubs[link.hub]
+        ih = mbs.GetNodeODE2Index(hub.node)
+        g_mat = np.asarray(EulerParameters2G(_ep(rots[link.hub])))
+        d_hub = vec[ih:ih + 3, :]
+        rot_hub = g_mat @ vec[ih + 3:ih + 7, :]
+        for node, ref in zip(link.nodes, link.reference):
+            i0 = mbs.GetNodeODE2Index(node)
+            arm = ref[:3] - origins[link.hub]
+            d_el = vec[i0:i0 + 3, :] - d_hub - np.cross(rot_hub.T, arm).T
+            d_local = rots[link.hub].T @ d_el
+            content[:, li, :] += (d_local**2).T
+    totals = content.reshape(len(omega), -1).sum(axis=1)
+    content = content / np.where(totals > 0, totals, 1.0)[:, None, None]
+    names = ("axial", "bending_y", "bending_z")
+    kinds = []
+    for k in range(len(omega)):
+        li, di = np.unravel_index(int(np.argmax(content[k])), (2, 3))
+        kinds.append(f"link{li + 2}:{names[di]}")
+    return ArmModes(omega_rad_s=omega, content=content, kinds=tuple(kinds),
+                    parameters=model.parameters, configuration=c)
