@@ -67,6 +67,52 @@ def _cmd_modes(args: argparse.Namespace) -> int:
     return 0
 
 
+MODELS = {
+    "solar-panel": "solar_panel",
+    "flexible-joint": "flexible_joint",
+    "single-link": "single_link",
+    "three-r-arm": "three_r_arm",
+}
+
+
+def load_model(name: str):
+    """Import ``models/<module>.py`` of the source checkout for the model ``name``.
+
+    A model script exposes ``add_arguments(parser)`` (its own options), ``cli(args) -> int``
+    (run from parsed options, write outputs) and ``run(...) -> result`` (the Python API).
+    """
+    import importlib.util
+
+    if name not in MODELS:
+        raise UsageError(f"model = {name!r} is unknown; allowed: {', '.join(MODELS)}")
+    path = Path(__file__).resolve().parent.parent / "models" / f"{MODELS[name]}.py"
+    if not path.is_file():
+        raise UsageError(f"model {name!r}: {path} not found (run from a source checkout "
+                         "installed with pip install -e .)")
+    mod_name = f"flexexu_models_{MODELS[name]}"
+    if mod_name in sys.modules:
+        return sys.modules[mod_name]
+    spec = importlib.util.spec_from_file_location(mod_name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[mod_name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def _model_parser(name: str, module) -> _Parser:
+    p = _Parser(prog=f"flexexu run {name}", description=(module.__doc__ or "").strip().split("\n")[0])
+    p.add_argument("--out", type=Path, help="folder for summary.json, CSV and PNG plots")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
+    module.add_arguments(p)
+    return p
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    module = load_model(args.model)
+    margs = _model_parser(args.model, module).parse_args(args.rest)
+    return int(module.cli(margs) or 0)
+
+
 def _cmd_validate(args: argparse.Namespace) -> int:
     from flexexu.validation import run_suite
 
@@ -98,6 +144,11 @@ def _build_parser() -> _Parser:
     m.add_argument("--json", action="store_true", help="print one JSON object")
     m.add_argument("--plot", type=Path, help="write a PNG of frequencies and mode shapes")
     m.set_defaults(func=_cmd_modes)
+
+    r = sub.add_parser("run", help="run a worked model: " + ", ".join(MODELS), add_help=False)
+    r.add_argument("model", help="one of: " + ", ".join(MODELS))
+    r.add_argument("rest", nargs=argparse.REMAINDER, help="model options (flexexu run MODEL -h)")
+    r.set_defaults(func=_cmd_run)
 
     v = sub.add_parser("validate", help="run the cross-check suite and write the report")
     v.add_argument("--out", type=Path, required=True, help="output folder for the report")
