@@ -348,8 +348,12 @@ def clamped_mass_roots(count: int, M: float = 0.0, J: float = 0.0, D: float = 0.
     # Rayleigh: an added (PSD) tip mass lowers every frequency, so β_count <= the clamped-free
     # root, which is below (count − 1/2)π + 0.31.
     hi = (count - 0.5) * math.pi + 0.5
-    while nb(hi) < count:  # never taken in exact arithmetic; kept as a guard
+    for _ in range(64):  # never needed in exact arithmetic; a guard against a broken count
+        if nb(hi) >= count:
+            break
         hi += math.pi
+    else:  # pragma: no cover
+        raise RuntimeError(f"root count below β = {hi} stays below {count} (M={M}, J={J}, D={D})")
     n = max(16, int(grid_per_pi * hi / math.pi) + 2)
     grid = np.linspace(0.0, hi, n)
     counts = np.asarray(root_count_below(grid, M, J, D))
@@ -394,7 +398,35 @@ def clamped_mass_roots(count: int, M: float = 0.0, J: float = 0.0, D: float = 0.
         solve(float(grid[i]), float(grid[i + 1]), int(counts[i]), int(counts[i + 1]))
     if len(roots) < count:  # pragma: no cover - would mean the count is inconsistent
         raise RuntimeError(f"found {len(roots)} of {count} roots for M={M}, J={J}, D={D}")
-    return np.array(sorted(roots[:count]))
+    return _merge_double_roots(np.array(sorted(roots[:count])), M, J, D, xtol)
+
+
+def _merge_double_roots(r: np.ndarray, M: float, J: float, D: float, xtol: float) -> np.ndarray:
+    """Replace a pair of roots closer than f's rounding can separate by the zero of f'.
+
+    Near a double root β*, f ≈ C (β − β*)² is known only to rounding ε·S (S: size of its
+    terms), so brentq places the two roots anywhere within ≈ √(ε S / C) ≈ 1e-9 of β*. The
+    zero of f' is a simple root and well conditioned; if |f| there is at rounding level the
+    pair is numerically a double root and both copies are set to it (multiplicity is at most
+    two: K(β) is 2×2).
+    """
+    f = _scaled_f_scalar(M, J, D)
+    fb = _scaled_fb_scalar(M, J, D)
+    eps = np.finfo(float).eps
+    for i in range(len(r) - 1):
+        gap = r[i + 1] - r[i]
+        if gap >= 1e-7 * max(r[i], 1.0):
+            continue
+        w = 4.0 * max(gap, 1e-9 * max(r[i], 1.0))
+        lo, up = max(r[i] - w, 0.0), r[i + 1] + w
+        if fb(lo) * fb(up) >= 0.0:
+            continue
+        x = brentq(fb, lo, up, xtol=xtol, rtol=4 * eps, maxiter=500)
+        b = np.asarray(x)
+        P, _ = _terms(b, _products(b))
+        if abs(f(x)) <= 8 * eps * float(_relative_scale(P, M, J, D)):
+            r[i] = r[i + 1] = x
+    return r
 
 
 # --------------------------------------------------------------------------------------

@@ -259,23 +259,35 @@ def test_roots_decrease_with_tip_mass_and_inertia_and_interlace():
     assert abs(rj[-1, 0] - 1e4 ** -0.25) < 1e-3 * 1e4 ** -0.25
 
 
-def test_double_root_found_twice_where_sign_changes_miss_it():
+@pytest.mark.parametrize("bstar, index", [(1.5, 0), (7.8537, 2)])
+def test_double_root_found_twice_where_sign_changes_miss_it(bstar, index):
     # A tip with [[M, D], [D, J]] = k_beam(β*)/β*⁴ has the double root β* (K(β*) = 0); this
-    # needs D < 0 (module notes). f only touches zero: a sign-change search loses both roots.
-    bstar = 1.5
+    # needs k_beam PSD: β* below the first clamped–free root, or in the thin window
+    # (cc2, cf3) = (7.85320, 7.85476), and then D < 0 (module notes). f only touches zero there.
     k = _tip_stiffness(bstar) / bstar**4
     M, J, D = k[0, 0], k[1, 1], k[0, 1]
     assert D < 0 and D * D <= M * J
-    r = clamped_mass_roots(4, M, J, D)
-    # a double root is conditioned like √(rounding of f) ≈ 1e-8; observed 2e-16
-    np.testing.assert_allclose(r[:2], [bstar, bstar], atol=1e-7)
-    assert r[2] > 4.0
-    grid = np.linspace(1e-3, 4.0, 40001)
+    r = clamped_mass_roots(index + 3, M, J, D)
+    # the zero of f' (simple) locates the double root: brentq accuracy, 1e-12 (observed 1e-13)
+    np.testing.assert_allclose(r[index:index + 2], [bstar, bstar], rtol=0, atol=1e-12)
+    assert np.all(np.diff(r[: index + 1]) > 0.1) and r[index + 2] > bstar + 1.0
+    # on a fine grid f/cosh β does not change sign across β*, except rounding flicker in
+    # pairs within two grid steps (2e-5) of it, so a sign-change search cannot see the pair
+    grid = np.linspace(bstar - 0.5, bstar + 0.5, 100001)
     g = frequency_function(grid, M, J, D, scaled=True)
-    assert np.count_nonzero(np.sign(g[:-1]) != np.sign(g[1:])) == 0
-    # a nearby tip splits it into two close simple roots; both found, in order
-    r2 = clamped_mass_roots(3, M, J, 0.99999 * D)
-    assert 0 < r2[1] - r2[0] < 1e-4 and abs(0.5 * (r2[0] + r2[1]) - bstar) < 1e-4
+    changes = np.flatnonzero(np.sign(g[:-1]) != np.sign(g[1:]))
+    assert len(changes) % 2 == 0 and np.all(np.abs(grid[changes] - bstar) < 2e-5)
+    # a slightly heavier tip (J·(1 + 1e-6)) splits it into two close simple roots (measured
+    # gaps 1.5e-6 and 8.4e-3: the (cc2, cf3) window is very sensitive); both are found, in
+    # order, and the count separates them
+    J2 = J * (1 + 1e-6)
+    r2 = clamped_mass_roots(index + 2, M, J2, D)
+    lo, hi = r2[index], r2[index + 1]
+    assert 1e-7 < hi - lo < 0.02 and abs(lo - bstar) < 0.02 and abs(hi - bstar) < 0.02
+    gap = hi - lo
+    np.testing.assert_array_equal(
+        root_count_below([lo - 0.1 * gap, 0.5 * (lo + hi), hi + 0.1 * gap], M, J2, D),
+        [index, index + 1, index + 2])
 
 
 def test_kbeam_psd_only_with_negative_offdiagonal():
@@ -460,3 +472,35 @@ def test_root_ode_errors():
         integrate_roots([1.0, 0.0], 2, lambda t: 0.0)
     with pytest.raises(ValueError, match="D"):
         integrate_roots([0.0, 1.0], 2, lambda t: 1.0, lambda t: 1.0, lambda t: t * 2.0)
+
+
+def test_random_tips_roots_exact_and_complete():
+    # 25 seeded random tips over 6 decades, D of either sign inside the PSD cone.
+    # (a) accuracy: each root against a 40-digit mpmath Newton refinement of f -> 1e-13
+    #     relative (brentq xtol 1e-14; observed ~1e-16);
+    # (b) completeness: number of sign changes of f/cosh β on a grid of spacing 1e-3 below
+    #     the midpoint of roots 8 and 9 equals 8 (the grid resolves these gaps: smallest
+    #     gap asserted > 0.01 first, so a miss cannot hide behind a close pair).
+    mp = pytest.importorskip("mpmath")
+    mp.mp.dps = 40
+    rng = np.random.default_rng(20240607)
+
+    def f_mp(b, M, J, D):
+        c, s, ch, sh = mp.cos(b), mp.sin(b), mp.cosh(b), mp.sinh(b)
+        return ((1 + ch * c) - M * b * (ch * s - sh * c) - J * b**3 * (ch * s + sh * c)
+                + (M * J - D * D) * b**4 * (1 - ch * c) - 2 * D * b**2 * sh * s)
+
+    for _ in range(25):
+        M = 10 ** rng.uniform(-3, 3)
+        J = 10 ** rng.uniform(-3, 3)
+        D = rng.uniform(-1, 1) * math.sqrt(M * J)
+        r = clamped_mass_roots(9, M, J, D)
+        Mp, Jp, Dp = mp.mpf(M), mp.mpf(J), mp.mpf(D)
+        for x in r[:4]:
+            ref = mp.findroot(lambda b, m=Mp, j=Jp, d=Dp: f_mp(b, m, j, d), mp.mpf(x))
+            assert abs(float(ref) / x - 1) < 1e-13, (M, J, D, x)
+        assert np.min(np.diff(r)) > 0.01
+        top = 0.5 * (r[7] + r[8])
+        grid = np.linspace(1e-6, top, int(top / 1e-3))
+        g = frequency_function(grid, M, J, D, scaled=True)
+        assert np.count_nonzero(np.sign(g[:-1]) != np.sign(g[1:])) == 8, (M, J, D)
