@@ -1,0 +1,80 @@
+"""In-house Lagrangian model of chains of rigid and flexible links (SPEC §4, §6).
+
+Extended D-H kinematics, M, C, G, K from the energies with assumed modes or Hermite FEM,
+controller quantities, a simulator and the whole-mechanism modes.
+"""
+
+from flexexu.lagrange.arms import (
+    ThreeRArmParams,
+    TwoPanelArrayParams,
+    build_three_r_arm,
+    build_two_panel_array,
+    three_r_arm_spec,
+    two_panel_array_spec,
+)
+from flexexu.lagrange.controller_terms import (
+    ClosedLoopFrequencies,
+    CouplingInverses,
+    closed_loop_frequency_matrix,
+    computed_torque,
+    computed_torque_terms,
+    coupling_inverses,
+    inaccessible_coordinates,
+    rigid_jacobian,
+    static_deflection,
+)
+from flexexu.lagrange.kinematics import ChainKinematics, FrameSet, ScrewSet, rot_x, rot_y, rot_z
+from flexexu.lagrange.model import ChainModel, DynamicsTerms, build_model, outboard_moments
+from flexexu.lagrange.modes import gravity_stiffness, mechanism_modes
+from flexexu.lagrange.parameters import (
+    ChainSpec,
+    DHJoint,
+    FlexibleLink,
+    Hub,
+    RigidBody,
+    RigidLink,
+)
+from flexexu.lagrange.shapes import LinkBasis, amm_basis, fem_basis
+from flexexu.lagrange.simulator import INTEGRATORS, SimulationResult, simulate
+
+__all__ = [
+    "ThreeRArmParams",
+    "TwoPanelArrayParams",
+    "build_three_r_arm",
+    "build_two_panel_array",
+    "three_r_arm_spec",
+    "two_panel_array_spec",
+    "ClosedLoopFrequencies",
+    "CouplingInverses",
+    "closed_loop_frequency_matrix",
+    "computed_torque",
+    "computed_torque_terms",
+    "coupling_inverses",
+    "inaccessible_coordinates",
+    "rigid_jacobian",
+    "static_deflection",
+    "gravity_stiffness",
+    "mechanism_modes",
+    "INTEGRATORS",
+    "SimulationResult",
+    "simulate",
+    "ChainKinematics",
+    "FrameSet",
+    "rot_x",
+    "rot_y",
+    "rot_z",
+    "ChainModel",
+    "DynamicsTerms",
+    "build_model",
+    "outboard_moments",
+    "ChainSpec",
+    "DHJoint",
+    "FlexibleLink",
+    "Hub",
+    "RigidBody",
+    "RigidLink",
+    "LinkBasis",
+    "amm_basis",
+    "fem_basis",
+    "ScrewSet",
+]

@@ -1,0 +1,324 @@
+"""The two mechanisms of the source, built in the Lagrangian model from their parameters.
+
+3R arm of SPEC §7 — choices the source leaves open (kept here, in one place)
+------------------------------------------------------------------------------
+* World frame: z vertical up, gravity ``(0, 0, −g)``.
+* Joint 1: vertical axis z through the base origin. Link 1 is the rigid column of the
+  source (3.66 kg, 0.12 m) standing on it: D-H row ``a0 = 0, α0 = 0, d1 = 0.12 m``, so the
+  frame L1 sits on top of the column; its mass is a point on the axis 0.06 m below L1
+  (its own inertia about the vertical axis is taken as part of joint 1's 0.4 kg m²).
+* Joint 2: horizontal, at the top of the column (``a1 = 0, α1 = π/2``). At θ2 = 0 link 2
+  points along the x axis of L1, horizontally; θ2 > 0 raises it.
+* Joint 3: parallel to joint 2 at the tip of link 2 (``a2 = 1 m, α2 = 0``).
+* Links 2 and 3: flexible (ρA = 0.331 kg/m, ℓ = 1 m, EI = 1165.4916 N m²). Their v
+  deflection (link frame y) lies in the vertical plane of joints 2, 3 (in-plane bending,
+  about the joint axes); w (link frame z, spatial model only) is out of that plane.
+* Payload 0.1 kg: a point mass at the tip of link 3, which is also the tool point.
+* Joint rotary inertias 0.4, 3.275, 3.275 kg m²: hub j rotates with link j and its inertia
+  acts about joint j's axis (z_j) with the hub's absolute angular velocity (SPEC §6,
+  ``½ Ωᵀ I Ω``). Hub 1 thus acts about the vertical, hubs 2 and 3 about the horizontal
+  joint axes; hub 3 sits on link 2's tip and loads its in-plane tip slope. The source gives
+  no hub masses and no inertia about other axes: both default to 0 (parameters).
+
+Two-panel array of SPEC §8
+--------------------------
+Planar 2R about vertical axes (air bearings: no gravity in the plane), both links flexible
+in the plane, torsion springs of 0.0789 N m/rad at both hinges. Folded state: θ1 = 0,
+θ2 = π (link 2 back along link 1). Tip masses, hinge inertias and the spring rest angles
+(preloads) are not in the source: they are parameters, with placeholders as defaults.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from flexexu._checks import require_finite, require_nonnegative, require_positive
+from flexexu.beam import BeamProperties
+from flexexu.lagrange.model import ChainModel, build_model
+from flexexu.lagrange.parameters import (
+    ChainSpec,
+    DHJoint,
+    FlexibleLink,
+    Hub,
+    RigidBody,
+    RigidLink,
+)
+
+__all__ = [
+    "ThreeRArmParams",
+    "TwoPanelArrayParams",
+    "three_r_arm_spec",
+    "build_three_r_arm",
+    "two_panel_array_spec",
+    "build_two_panel_array",
+]
+
+
+def _triple(name: str, value, check) -> tuple:
+    vals = tuple(value)
+    if len(vals) != 3:
+        raise ValueError(f"{name} = {value!r} must have 3 entries (one per joint)")
+    return tuple(check(f"{name}[{i}]", v) for i, v in enumerate(vals))
+
+
+def _pair(name: str, value, check) -> tuple:
+    vals = tuple(value)
+    if len(vals) != 2:
+        raise ValueError(f"{name} = {value!r} must have 2 entries (one per link)")
+    return tuple(check(f"{name}[{i}]", v) for i, v in enumerate(vals))
+
+
+@dataclass(frozen=True)
+class ThreeRArmParams:
+    """Parameters of the 3R arm of SPEC §7 (defaults: the source's values).
+
+    Parameters
+    ----------
+    link1_mass : float
+        Rigid column mass [kg] (3.66).
+    link1_length : float
+        Column height [m] (0.12).
+    link_beam : BeamProperties
+        Links 2 and 3 (ℓ = 1 m, ρA = 0.331 kg/m, EI = 1165.4916 N m²).
+    payload_mass : float
+        Point mass at the tool [kg] (0.1).
+    hub_inertias : tuple of 3 float
+        Rotary inertia of hub j about joint axis j [kg m²] (0.4, 3.275, 3.275).
+    hub_masses : tuple of 3 float
+        Hub masses [kg] (not in the source: 0).
+    hub_transverse_inertias : tuple of 3 float
+        Hub inertias about axes normal to the joint axis [kg m²] (not in the source: 0).
+    gravity : float
+        g [m/s²] along −z (9.81; 0 switches gravity off).
+    """
+
+    link1_mass: float = 3.66
+    link1_length: float = 0.12
+    link_beam: BeamProperties = field(
+        default_factory=lambda: BeamProperties(length=1.0, rhoA=0.331, EI=1165.4916)
+    )
+    payload_mass: float = 0.1
+    hub_inertias: tuple = (0.4, 3.275, 3.275)
+    hub_masses: tuple = (0.0, 0.0, 0.0)
+    hub_transverse_inertias: tuple = (0.0, 0.0, 0.0)
+    gravity: float = 9.81
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "link1_mass", require_nonnegative("link1_mass", self.link1_mass))
+        object.__setattr__(self, "link1_length", require_positive("link1_length", self.link1_length))
+        if not isinstance(self.link_beam, BeamProperties):
+            raise ValueError(f"link_beam = {self.link_beam!r} must be a BeamProperties")
+        object.__setattr__(self, "payload_mass", require_nonnegative("payload_mass", self.payload_mass))
+        for name in ("hub_inertias", "hub_masses", "hub_transverse_inertias"):
+            object.__setattr__(self, name, _triple(name, getattr(self, name), require_nonnegative))
+        object.__setattr__(self, "gravity", require_nonnegative("gravity", self.gravity))
+
+    def scaled(self, mass_factor: float = 1.0, stiffness_factor: float = 1.0) -> "ThreeRArmParams":
+        """Estimated-model parameters: every mass and inertia times ``mass_factor``, EI times
+        ``stiffness_factor`` (SPEC §7 case 2: 0.75 and 1.25)."""
+        mf = require_positive("mass_factor", mass_factor)
+        kf = require_positive("stiffness_factor", stiffness_factor)
+        b = self.link_beam
+        return ThreeRArmParams(
+            link1_mass=self.link1_mass * mf,
+            link1_length=self.link1_length,
+            link_beam=BeamProperties(b.length, b.rhoA * mf, b.EI * kf, b.EA),
+            payload_mass=self.payload_mass * mf,
+            hub_inertias=tuple(x * mf for x in self.hub_inertias),
+            hub_masses=tuple(x * mf for x in self.hub_masses),
+            hub_transverse_inertias=tuple(x * mf for x in self.hub_transverse_inertias),
+            gravity=self.gravity,
+        )
+
+
+def three_r_arm_spec(
+    params: ThreeRArmParams | None = None,
+    discretisation: str = "amm",
+    count: int = 2,
+    spatial: bool = True,
+    rigid: bool = False,
+) -> ChainSpec:
+    """Chain description of the 3R arm (see the module docstring for the axes).
+
+    Parameters
+    ----------
+    params : ThreeRArmParams, optional
+        Default: the source's values.
+    discretisation : {"amm", "fem"}
+        Of links 2 and 3.
+    count : int
+        Modes per bending direction (AMM) or elements (FEM) per flexible link.
+    spatial : bool
+        True: in-plane and out-of-plane bending; False: in-plane only.
+    rigid : bool
+        True: links 2 and 3 rigid (uniform rods of the same mass), for the rigid limit.
+    """
+    p = params if params is not None else ThreeRArmParams()
+    b = p.link_beam
+    hubs = [
+        Hub(mass=m, inertia=j, transverse_inertia=t)
+        for m, j, t in zip(p.hub_masses, p.hub_inertias, p.hub_transverse_inertias)
+    ]
+    joints = (
+        DHJoint(a=0.0, alpha=0.0, d=p.link1_length, hub=hubs[0]),
+        DHJoint(a=0.0, alpha=math.pi / 2.0, d=0.0, hub=hubs[1]),
+        DHJoint(a=b.length, alpha=0.0, d=0.0, hub=hubs[2]),
+    )
+    column = RigidLink(RigidBody(p.link1_mass, (0.0, 0.0, -0.5 * p.link1_length)))
+    payload = RigidBody(p.payload_mass)
+    if rigid:
+        rod_i = b.mass * b.length**2 / 12.0
+        rod = RigidBody(b.mass, (0.5 * b.length, 0.0, 0.0), (0.0, rod_i, rod_i))
+        # Link 3 with its payload at x = ℓ, as one rigid body.
+        m3 = b.mass + p.payload_mass
+        x3 = (b.mass * 0.5 * b.length + p.payload_mass * b.length) / m3 if m3 > 0 else 0.0
+        i3 = rod_i + b.mass * (0.5 * b.length - x3) ** 2 + p.payload_mass * (b.length - x3) ** 2
+        links = (column, RigidLink(rod), RigidLink(RigidBody(m3, (x3, 0.0, 0.0), (0.0, i3, i3))))
+        tool = (b.length, 0.0, 0.0)
+    else:
+        links = (
+            column,
+            FlexibleLink(b, discretisation, count),
+            FlexibleLink(b, discretisation, count, tip=payload),
+        )
+        tool = (0.0, 0.0, 0.0)
+    return ChainSpec(
+        joints=joints,
+        links=links,
+        spatial=spatial,
+        gravity=(0.0, 0.0, -p.gravity),
+        tool=tool,
+        name="three-r-arm",
+    )
+
+
+def build_three_r_arm(
+    params: ThreeRArmParams | None = None,
+    discretisation: str = "amm",
+    count: int = 2,
+    spatial: bool = True,
+    rigid: bool = False,
+    shapes_from: ChainModel | None = None,
+) -> ChainModel:
+    """The 3R arm of SPEC §7 as a :class:`ChainModel` (arguments as :func:`three_r_arm_spec`;
+    ``shapes_from``: reuse that model's shape functions, e.g. for an estimated model
+    ``build_three_r_arm(params.scaled(0.75, 1.25), shapes_from=true_model)``)."""
+    return build_model(three_r_arm_spec(params, discretisation, count, spatial, rigid), shapes_from)
+
+
+@dataclass(frozen=True)
+class TwoPanelArrayParams:
+    """Parameters of the deployable two-panel array of SPEC §8.
+
+    Parameters
+    ----------
+    lengths : tuple of 2 float
+        Panel lengths [m] (1.006423, 0.9945).
+    EI : tuple of 2 float
+        In-plane bending stiffness [N m²] (20.5879, 20.3819).
+    masses : tuple of 2 float
+        Panel masses [kg] (0.52334, 0.42958); ρA = mass / length.
+    thickness : tuple of 2 float
+        Panel thickness [m] (4.4519e-3, 4.437e-3); strain = thickness/2 · curvature.
+    spring_stiffness : tuple of 2 float
+        Hinge torsion springs [N m/rad] (0.0789, 0.0789).
+    spring_rest : tuple of 2 float
+        Rest angles of the springs [rad] (preloads: ``k (rest − θ)``). Not in the source:
+        placeholders π (hinge 1 drives link 1 counter-clockwise past its lock at π/2) and
+        −π/2 (hinge 2 drives θ2 from π down through its lock at 0); to be calibrated.
+    tip_masses : tuple of 2 float
+        Point masses at the ends of link 1 (the hinge-2 hardware) and link 2 [kg]
+        (not in the source: 0).
+    hub_inertias : tuple of 2 float
+        Hinge inertias about the hinge axes, rotating with the following link [kg m²]
+        (not in the source: 0).
+    hub_masses : tuple of 2 float
+        Hinge masses [kg] (not in the source: 0).
+    """
+
+    lengths: tuple = (1.006423, 0.9945)
+    EI: tuple = (20.5879, 20.3819)
+    masses: tuple = (0.52334, 0.42958)
+    thickness: tuple = (4.4519e-3, 4.437e-3)
+    spring_stiffness: tuple = (0.0789, 0.0789)
+    spring_rest: tuple = (math.pi, -math.pi / 2.0)
+    tip_masses: tuple = (0.0, 0.0)
+    hub_inertias: tuple = (0.0, 0.0)
+    hub_masses: tuple = (0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        for name in ("lengths", "EI", "masses", "thickness"):
+            object.__setattr__(self, name, _pair(name, getattr(self, name), require_positive))
+        for name in ("spring_stiffness", "tip_masses", "hub_inertias", "hub_masses"):
+            object.__setattr__(self, name, _pair(name, getattr(self, name), require_nonnegative))
+        object.__setattr__(self, "spring_rest", _pair("spring_rest", self.spring_rest, require_finite))
+
+    def beams(self) -> tuple[BeamProperties, BeamProperties]:
+        """The two panels as beams (ρA = mass/length)."""
+        return tuple(
+            BeamProperties(length=l, rhoA=m / l, EI=ei)
+            for l, m, ei in zip(self.lengths, self.masses, self.EI)
+        )
+
+
+def two_panel_array_spec(
+    params: TwoPanelArrayParams | None = None,
+    discretisation: str = "fem",
+    count: int = 2,
+    rigid: bool = False,
+) -> ChainSpec:
+    """Chain description of the two-panel array (planar 2R, no gravity).
+
+    Parameters
+    ----------
+    params : TwoPanelArrayParams, optional
+    discretisation : {"fem", "amm"}
+        The source uses Hermite FEM with 2 elements per link.
+    count : int
+        Elements (FEM) or modes (AMM) per panel.
+    rigid : bool
+        True: rigid panels (uniform rods) with the same masses, for the rigid model.
+    """
+    p = params if params is not None else TwoPanelArrayParams()
+    b1, b2 = p.beams()
+    joints = (
+        DHJoint(
+            stiffness=p.spring_stiffness[0],
+            rest=p.spring_rest[0],
+            hub=Hub(mass=p.hub_masses[0], inertia=p.hub_inertias[0]),
+        ),
+        DHJoint(
+            a=b1.length,
+            stiffness=p.spring_stiffness[1],
+            rest=p.spring_rest[1],
+            hub=Hub(mass=p.hub_masses[1], inertia=p.hub_inertias[1]),
+        ),
+    )
+    tips = (RigidBody(p.tip_masses[0]), RigidBody(p.tip_masses[1]))
+    if rigid:
+        links = []
+        for b, tip in zip((b1, b2), tips):
+            m = b.mass + tip.mass
+            x = (b.mass * 0.5 * b.length + tip.mass * b.length) / m
+            i = b.mass * b.length**2 / 12.0 + b.mass * (0.5 * b.length - x) ** 2 + tip.mass * (b.length - x) ** 2
+            links.append(RigidLink(RigidBody(m, (x, 0.0, 0.0), (0.0, i, i))))
+        links = tuple(links)
+        tool = (b2.length, 0.0, 0.0)
+    else:
+        links = (
+            FlexibleLink(b1, discretisation, count, tip=tips[0]),
+            FlexibleLink(b2, discretisation, count, tip=tips[1]),
+        )
+        tool = (0.0, 0.0, 0.0)
+    return ChainSpec(joints=joints, links=links, spatial=False, tool=tool, name="solar-panel")
+
+
+def build_two_panel_array(
+    params: TwoPanelArrayParams | None = None,
+    discretisation: str = "fem",
+    count: int = 2,
+    rigid: bool = False,
+) -> ChainModel:
+    """The two-panel array of SPEC §8 as a :class:`ChainModel` (see :func:`two_panel_array_spec`)."""
+    return build_model(two_panel_array_spec(params, discretisation, count, rigid))

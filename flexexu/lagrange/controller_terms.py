@@ -1,0 +1,186 @@
+"""Quantities the controllers of SPEC §6 need, from a :class:`ChainModel`.
+
+Partition (SPEC §6): ``M = [[Mrr, Mrfᵀ], [Mrf, Mff]]`` with ``Mrf`` of shape (n_f, n_r).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from flexexu._checks import require_int_at_least, require_positive
+from flexexu.lagrange.model import ChainModel
+
+__all__ = [
+    "CouplingInverses",
+    "coupling_inverses",
+    "inaccessible_coordinates",
+    "computed_torque_terms",
+    "computed_torque",
+    "rigid_jacobian",
+    "static_deflection",
+    "ClosedLoopFrequencies",
+    "closed_loop_frequency_matrix",
+]
+
+
+@dataclass(frozen=True)
+class CouplingInverses:
+    """Blocks of ``H = M⁻¹`` (SPEC §6): ``Hrr`` (n_r, n_r), ``Hrf`` (n_f, n_r), ``Hff`` (n_f, n_f).
+
+    ``Hrr = (Mrr − Mrfᵀ Mff⁻¹ Mrf)⁻¹``, ``Hrfᵀ = −Hrr Mrfᵀ Mff⁻¹``,
+    ``Hff = (Mff − Mrf Mrr⁻¹ Mrfᵀ)⁻¹``; ``q̈f = Hrf τ + …`` shows which flexible
+    accelerations the torques reach directly.
+    """
+
+    Hrr: np.ndarray
+    Hrf: np.ndarray
+    Hff: np.ndarray
+
+
+def _blocks(model: ChainModel, q):
+    M = model.mass_matrix(q)
+    nr = model.nr
+    return M[:nr, :nr], M[nr:, :nr], M[nr:, nr:]
+
+
+def coupling_inverses(model: ChainModel, q) -> CouplingInverses:
+    """``Hrr``, ``Hrf``, ``Hff`` at configuration q (N,)."""
+    Mrr, Mrf, Mff = _blocks(model, q)
+    Mff_inv_Mrf = np.linalg.solve(Mff, Mrf)
+    Hrr = np.linalg.inv(Mrr - Mrf.T @ Mff_inv_Mrf)
+    HrfT = -Hrr @ Mff_inv_Mrf.T  # −Hrr Mrfᵀ Mff⁻¹ (Mff symmetric)
+    Hff = np.linalg.inv(Mff - Mrf @ np.linalg.solve(Mrr, Mrf.T))
+    return CouplingInverses(Hrr=Hrr, Hrf=HrfT.T, Hff=Hff)
+
+
+def inaccessible_coordinates(model: ChainModel, q, rtol: float = 1e-10) -> np.ndarray:
+    """Indices (into q_f) of flexible coordinates whose row of ``Hrf`` vanishes: their
+    accelerations are not directly reachable by the joint torques (SPEC §6).
+
+    A row counts as zero when its norm is below ``rtol`` times the largest row norm.
+    """
+    rtol = require_positive("rtol", rtol)
+    Hrf = coupling_inverses(model, q).Hrf
+    norms = np.linalg.norm(Hrf, axis=1)
+    return np.flatnonzero(norms <= rtol * max(norms.max(), 1e-300))
+
+
+def computed_torque_terms(model: ChainModel, q, qd) -> tuple[np.ndarray, np.ndarray]:
+    """α and β of the model-based law ``τ = α τ' + β`` (SPEC §6, stage I).
+
+    ``α = Mrr − Mrfᵀ Mff⁻¹ Mrf``, ``β = Cr + Gr − Mrfᵀ Mff⁻¹ (Cf + Gf + K qf)``, with
+    K qf including every spring, strain and damping force of the flexible block, and the
+    joint springs and dampers added to β's joint part (they are part of the plant).
+    """
+    q = np.asarray(q, dtype=float)
+    qd = np.asarray(qd, dtype=float)
+    t = model.dynamics(q, qd)
+    nr = model.nr
+    h = t.c + t.G + model.elastic_forces(q) + model.damping_forces(qd)
+    X = np.linalg.solve(t.Mff, t.Mrf)  # Mff⁻¹ Mrf
+    alpha = t.Mrr - t.Mrf.T @ X
+    beta = h[:nr] - X.T @ h[nr:]
+    return alpha, beta
+
+
+def computed_torque(model: ChainModel, q, qd, qr_des, qrd_des, qrdd_des, Kp, Kv) -> np.ndarray:
+    """Stage-I torque ``τ = α (q̈rd + Kp e + Kv ė) + β``, ``e = qrd − qr`` (SPEC §6).
+
+    Kp, Kv: scalars or (n_r,) diagonals or (n_r, n_r) matrices.
+    """
+    nr = model.nr
+    q = np.asarray(q, dtype=float)
+    qd = np.asarray(qd, dtype=float)
+    e = np.asarray(qr_des, dtype=float) - q[:nr]
+    ed = np.asarray(qrd_des, dtype=float) - qd[:nr]
+    Kp = np.asarray(Kp, dtype=float)
+    Kv = np.asarray(Kv, dtype=float)
+    kp_e = Kp @ e if Kp.ndim == 2 else Kp * e
+    kv_e = Kv @ ed if Kv.ndim == 2 else Kv * ed
+    alpha, beta = computed_torque_terms(model, q, qd)
+    return alpha @ (np.asarray(qrdd_des, dtype=float) + kp_e + kv_e) + beta
+
+
+def rigid_jacobian(model: ChainModel, qr) -> np.ndarray:
+    """Tool Jacobian of the rigid arm at joint values qr (3, n_r): ∂X/∂q_r at q_f = 0."""
+    q = model.coordinates(joints=qr)
+    return model.tool_jacobian(q)[:, : model.nr]
+
+
+def static_deflection(
+    model: ChainModel, qr, tol: float = 1e-12, max_iterations: int = 100
+) -> np.ndarray:
+    """Static deflection ``qfd = −K⁻¹ Gf(qr, qfd)`` at joint values qr (SPEC §6).
+
+    Gf depends on qf (the deflection turns the outer links), so the fixed point is
+    iterated from qf = 0 until the update is below ``tol`` (relative). Raises
+    ``RuntimeError`` if it does not converge (gravity too strong for the links).
+    """
+    max_iterations = require_int_at_least("max_iterations", max_iterations, 1)
+    nr = model.nr
+    Kff = model.Kff
+    if Kff.shape[0] == 0:
+        return np.zeros(0)
+    qf = np.zeros(model.nf)
+    for it in range(max_iterations):
+        G = model.gravity_vector(model.coordinates(joints=qr, flex=qf))
+        new = -np.linalg.solve(Kff, G[nr:])
+        step = np.linalg.norm(new - qf)
+        qf = new
+        if step <= tol * max(np.linalg.norm(qf), 1e-300):
+            return qf
+    raise RuntimeError(
+        f"static deflection did not converge in {max_iterations} iterations (last update {step:.3e})"
+    )
+
+
+@dataclass(frozen=True)
+class ClosedLoopFrequencies:
+    """The closed-loop frequency matrix of SPEC §6 for an estimated model.
+
+    Attributes
+    ----------
+    matrix : (n_f, n_f) ``Ω − 𝓜 ΔΩ``
+    eigenvalues : (n_f,) its eigenvalues (ω² of the closed-loop flexible motion) [rad²/s²]
+    Omega, Omega_est : ``Mff⁻¹K`` of the true and of the estimated model
+    coupling : ``𝓜 = Mff⁻¹ Mrf α⁻¹ Mrfᵀ`` (true model)
+    stable : bool
+        True when every eigenvalue is real-positive (the qf dynamics stays oscillatory).
+    """
+
+    matrix: np.ndarray
+    eigenvalues: np.ndarray
+    Omega: np.ndarray
+    Omega_est: np.ndarray
+    coupling: np.ndarray
+    stable: bool
+
+
+def closed_loop_frequency_matrix(
+    true_model: ChainModel, estimated_model: ChainModel, q
+) -> ClosedLoopFrequencies:
+    """``Ω − 𝓜 ΔΩ`` at q with ``Ω = (Mff⁻¹K)_true``, ``Ω̂ = (Mff⁻¹K)_est``, ``ΔΩ = Ω̂ − Ω``.
+
+    Derivation (SPEC §6): with exact masses and the torque ``τ = α τ' + β̂`` from a model with
+    stiffness K̂, ``β̂ − β = −Mrfᵀ ΔΩ qf`` and the flexible coordinates obey
+    ``q̈f = … − (Ω − 𝓜 ΔΩ) qf``, ``𝓜 = Mff⁻¹ Mrf α⁻¹ Mrfᵀ`` (true model). Both models must
+    have the same coordinates (same discretisation).
+    """
+    if true_model.n != estimated_model.n or true_model.nr != estimated_model.nr:
+        raise ValueError(
+            f"models have {true_model.n} and {estimated_model.n} coordinates: they must match"
+        )
+    q = np.asarray(q, dtype=float)
+    Mrr, Mrf, Mff = _blocks(true_model, q)
+    _, _, Mff_e = _blocks(estimated_model, q)
+    Omega = np.linalg.solve(Mff, true_model.Kff)
+    Omega_e = np.linalg.solve(Mff_e, estimated_model.Kff)
+    alpha = Mrr - Mrf.T @ np.linalg.solve(Mff, Mrf)
+    coupling = np.linalg.solve(Mff, Mrf) @ np.linalg.solve(alpha, Mrf.T)
+    A = Omega - coupling @ (Omega_e - Omega)
+    ev = np.linalg.eigvals(A)
+    ev = ev[np.argsort(ev.real)]
+    stable = bool(np.all(ev.real > 0.0) and np.all(np.abs(ev.imag) <= 1e-9 * np.abs(ev).max()))
+    return ClosedLoopFrequencies(A, ev, Omega, Omega_e, coupling, stable)

@@ -1,0 +1,536 @@
+"""Extended Denavit–Hartenberg kinematics of a chain of rigid and flexible links (SPEC §4).
+
+Frames are propagated base → tip: each *joint step* applies the constant part of a D-H row
+and the joint motion, each *tip step* applies the elastic transform of a flexible link
+(translation to the deflected tip, rotation by the tip slopes). Along with the pose of
+every frame it propagates the world-frame Jacobians of the origin velocity and of the
+angular velocity, ``Ȯ = J_O q̇``, ``ω = J_ω q̇``, and — when joint rates are given — their
+time derivatives ``J̇_O``, ``J̇_ω``, all analytically (no finite differences).
+
+The conventions (D-H form, frames, coordinate order) are those of
+:mod:`flexexu.lagrange.parameters`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from flexexu.lagrange.parameters import ChainSpec, FlexibleLink
+from flexexu.lagrange.shapes import LinkBasis
+
+__all__ = ["rot_x", "rot_y", "rot_z", "FrameSet", "ScrewSet", "ChainKinematics"]
+
+
+def rot_x(angle: float) -> np.ndarray:
+    """Rotation matrix about x by ``angle`` [rad]."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def rot_y(angle: float) -> np.ndarray:
+    """Rotation matrix about y by ``angle`` [rad]."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def rot_z(angle: float) -> np.ndarray:
+    """Rotation matrix about z by ``angle`` [rad]."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (n, 3) arrays (cheaper than numpy.cross for small n)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
+def _skew(u) -> np.ndarray:
+    x, y, z = float(u[0]), float(u[1]), float(u[2])
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+@dataclass
+class FrameSet:
+    """Poses and Jacobians of all frames at one state (world frame, frame 0 = base).
+
+    Attributes
+    ----------
+    origin : (n_frames, 3) origins [m]
+    rotation : (n_frames, 3, 3) rotation matrices (columns = frame axes in the world)
+    jac_origin : (n_frames, 3, N) ``J_O`` [m per coordinate unit]
+    jac_omega : (n_frames, 3, N) ``J_ω``
+    omega : (n_frames, 3) angular velocities [rad/s] (only with rates)
+    jac_origin_dot, jac_omega_dot : (n_frames, 3, N) time derivatives (only with rates)
+    """
+
+    origin: np.ndarray
+    rotation: np.ndarray
+    jac_origin: np.ndarray
+    jac_omega: np.ndarray
+    omega: np.ndarray | None = None
+    jac_origin_dot: np.ndarray | None = None
+    jac_omega_dot: np.ndarray | None = None
+
+
+@dataclass
+class ScrewSet:
+    """Frame poses and coordinate screws at one state (see :meth:`ChainKinematics.screws`).
+
+    Attributes
+    ----------
+    origin, rotation : frame origins (n_frames, 3) [m] and rotations (n_frames, 3, 3)
+    Tbar, W : (N, 3) Plücker moment and rotation of each coordinate's screw
+    origin_rate, omega : (n_frames, 3) Ȯ [m/s], ω [rad/s] (only with rates)
+    Tbar_rate, W_rate : (N, 3) their time derivatives (only with rates)
+    """
+
+    origin: np.ndarray
+    rotation: np.ndarray
+    Tbar: np.ndarray
+    W: np.ndarray
+    origin_rate: np.ndarray | None = None
+    omega: np.ndarray | None = None
+    Tbar_rate: np.ndarray | None = None
+    W_rate: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class _ScrewIndex:
+    t_frame: np.ndarray
+    t_col: np.ndarray
+    t_amp: np.ndarray
+    w_frame: np.ndarray
+    w_col: np.ndarray
+    w_amp: np.ndarray
+    p_frame: np.ndarray
+
+
+@dataclass(frozen=True)
+class _JointStep:
+    parent: int
+    child: int
+    index: int
+    revolute: bool
+    rot_const: np.ndarray  # R_c (constant rotation of the D-H row, incl. a fixed θ for prismatic)
+    pos_const: np.ndarray  # p_c in the parent frame
+    axis_local: np.ndarray  # z axis of the child in the parent frame (= R_c[:, 2])
+    offset: float  # θ offset (revolute) or d offset (prismatic)
+    cos_alpha: float = 1.0
+    sin_alpha: float = 0.0
+    has_offset: bool = True
+
+
+@dataclass(frozen=True)
+class _TipStep:
+    parent: int
+    child: int
+    length: float
+    v: slice
+    w: slice | None
+    tv: np.ndarray
+    sv: np.ndarray
+    tw: np.ndarray | None
+    sw: np.ndarray | None
+
+
+class ChainKinematics:
+    """Frame propagation for a :class:`ChainSpec` with given link bases.
+
+    Parameters
+    ----------
+    spec : ChainSpec
+        The chain.
+    bases : list of (LinkBasis or None, LinkBasis or None)
+        Per link, the bases of the v and w directions (None for rigid links / planar w).
+    flex_slices : list of slice or None
+        Per link, its slice of the coordinate vector (v coordinates then w coordinates).
+    n_coordinates : int
+        Total number N of coordinates.
+    """
+
+    def __init__(self, spec: ChainSpec, bases, flex_slices, n_coordinates: int) -> None:
+        self.spec = spec
+        self.bases = bases
+        self.flex_slices = flex_slices
+        self.n = n_coordinates
+        self.link_frame: list[int] = []
+        self.tip_frame: list[int] = []
+        steps = []
+        frame = 0  # 0 = base
+        prev_length = 0.0
+        for j, (jnt, lnk) in enumerate(zip(spec.joints, spec.links)):
+            rc = rot_x(jnt.alpha)
+            revolute = jnt.kind == "revolute"
+            if not revolute:
+                rc = rc @ rot_z(jnt.theta)
+            pc = np.array([jnt.a - prev_length, 0.0, 0.0])
+            if revolute:
+                pc = pc + rc[:, 2] * jnt.d
+            steps.append(
+                _JointStep(
+                    parent=frame,
+                    child=frame + 1,
+                    index=j,
+                    revolute=revolute,
+                    rot_const=rc,
+                    pos_const=pc,
+                    axis_local=rc[:, 2].copy(),
+                    offset=jnt.theta if revolute else jnt.d,
+                    cos_alpha=math.cos(jnt.alpha),
+                    sin_alpha=math.sin(jnt.alpha),
+                    has_offset=bool(np.any(pc != 0.0)),
+                )
+            )
+            frame += 1
+            self.link_frame.append(frame)
+            if isinstance(lnk, FlexibleLink):
+                bv, bw = bases[j]
+                sl = flex_slices[j]
+                nv = bv.size
+                v = slice(sl.start, sl.start + nv)
+                w = slice(sl.start + nv, sl.stop) if bw is not None else None
+                steps.append(
+                    _TipStep(
+                        parent=frame,
+                        child=frame + 1,
+                        length=lnk.length,
+                        v=v,
+                        w=w,
+                        tv=bv.tip_value.copy(),
+                        sv=bv.tip_slope.copy(),
+                        tw=None if bw is None else bw.tip_value.copy(),
+                        sw=None if bw is None else bw.tip_slope.copy(),
+                    )
+                )
+                frame += 1
+                prev_length = lnk.length
+            else:
+                prev_length = 0.0
+            self.tip_frame.append(frame)
+        self.steps = steps
+        self.n_frames = frame + 1
+        # first frame moved by each coordinate (coordinate k moves frames >= first_frame[k])
+        first = np.zeros(n_coordinates, dtype=int)
+        for st in steps:
+            if isinstance(st, _JointStep):
+                first[st.index] = st.child
+            else:
+                first[st.v] = st.child
+                if st.w is not None:
+                    first[st.w] = st.child
+        self.first_frame = first
+        n = n_coordinates
+        t_frame = np.zeros(n, dtype=int)
+        t_col = np.zeros(n, dtype=int)
+        t_amp = np.zeros(n)
+        w_frame = np.zeros(n, dtype=int)
+        w_col = np.zeros(n, dtype=int)
+        w_amp = np.zeros(n)
+        p_frame = np.zeros(n, dtype=int)
+        for st in steps:
+            if isinstance(st, _JointStep):
+                k = st.index
+                t_frame[k] = w_frame[k] = p_frame[k] = st.child
+                t_col[k] = w_col[k] = 2  # the joint axis is the child's z axis
+                if st.revolute:
+                    w_amp[k] = 1.0
+                else:
+                    t_amp[k] = 1.0
+            else:
+                v = np.arange(st.v.start, st.v.stop)
+                t_frame[v] = w_frame[v] = st.parent
+                t_col[v], t_amp[v] = 1, st.tv  # translation along the link's y
+                w_col[v], w_amp[v] = 2, st.sv  # rotation about the link's z
+                p_frame[v] = st.child
+                if st.w is not None:
+                    w_ = np.arange(st.w.start, st.w.stop)
+                    t_frame[w_], t_col[w_], t_amp[w_] = st.parent, 2, st.tw  # along the link's z
+                    # rotation −w' about R_L Rot_z(φz) e_y, which is the tip frame's y axis
+                    w_frame[w_], w_col[w_], w_amp[w_] = st.child, 1, -st.sw
+                    p_frame[w_] = st.child
+        self._screw_index = _ScrewIndex(t_frame, t_col, t_amp, w_frame, w_col, w_amp, p_frame)
+        # ancestry[f, k] = 1.0 if coordinate k moves frame f rigidly
+        self.ancestry = (np.arange(self.n_frames)[:, None] >= first[None, :]).astype(float)
+        self.tool_local = np.array(spec.tool, dtype=float)
+
+    # ------------------------------------------------------------------ frames
+    def frames(self, q, qd=None) -> FrameSet:
+        """Poses and Jacobians of all frames; with ``qd`` also ω, J̇_O, J̇_ω.
+
+        Parameters
+        ----------
+        q : array_like (N,)
+            Coordinates.
+        qd : array_like (N,), optional
+            Coordinate rates.
+        """
+        q = np.asarray(q, dtype=float)
+        rates = qd is not None
+        if rates:
+            qd = np.asarray(qd, dtype=float)
+        nf, n = self.n_frames, self.n
+        O = np.zeros((nf, 3))
+        R = np.empty((nf, 3, 3))
+        R[0] = np.eye(3)
+        JO = np.zeros((nf, 3, n))
+        Jw = np.zeros((nf, 3, n))
+        if rates:
+            W = np.zeros((nf, 3))
+            JOd = np.zeros((nf, 3, n))
+            Jwd = np.zeros((nf, 3, n))
+        for st in self.steps:
+            p, c = st.parent, st.child
+            Rp = R[p]
+            if isinstance(st, _JointStep):
+                A = Rp @ st.rot_const
+                axis = A[:, 2]
+                i = st.index
+                if st.revolute:
+                    u = Rp @ st.pos_const
+                    ang = q[i] + st.offset
+                    ct, sn = math.cos(ang), math.sin(ang)
+                    R[c] = A @ np.array([[ct, -sn, 0.0], [sn, ct, 0.0], [0.0, 0.0, 1.0]])
+                else:
+                    u = Rp @ (st.pos_const + st.axis_local * (q[i] + st.offset))
+                    R[c] = A
+                O[c] = O[p] + u
+                S = _skew(u)
+                JO[c] = JO[p] - S @ Jw[p]
+                Jw[c] = Jw[p]
+                if st.revolute:
+                    Jw[c, :, i] += axis
+                else:
+                    JO[c, :, i] += axis
+                if rates:
+                    Wp = _skew(W[p])
+                    ud = Wp @ u
+                    if st.revolute:
+                        W[c] = W[p] + axis * qd[i]
+                    else:
+                        ud = ud + axis * qd[i]
+                        W[c] = W[p]
+                    JOd[c] = JOd[p] - _skew(ud) @ Jw[p] - S @ Jwd[p]
+                    Jwd[c] = Jwd[p]
+                    if st.revolute:
+                        Jwd[c, :, i] += Wp @ axis
+                    else:
+                        JOd[c, :, i] += Wp @ axis
+            else:
+                qv = q[st.v]
+                dv = st.tv @ qv
+                phz = st.sv @ qv
+                cz, sz = math.cos(phz), math.sin(phz)
+                rz = np.array([[cz, -sz, 0.0], [sz, cz, 0.0], [0.0, 0.0, 1.0]])
+                if st.w is not None:
+                    qw = q[st.w]
+                    dw = st.tw @ qw
+                    phy = -(st.sw @ qw)
+                    cy, sy = math.cos(phy), math.sin(phy)
+                    rx = rz @ np.array([[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]])
+                else:
+                    dw = 0.0
+                    rx = rz
+                u = Rp @ np.array([st.length, dv, dw])
+                O[c] = O[p] + u
+                R[c] = Rp @ rx
+                S = _skew(u)
+                JO[c] = JO[p] - S @ Jw[p]
+                Jw[c] = Jw[p]
+                ey, ez = Rp[:, 1], Rp[:, 2]
+                JO[c, :, st.v] += np.outer(ey, st.tv)
+                Jw[c, :, st.v] += np.outer(ez, st.sv)
+                if st.w is not None:
+                    e = Rp @ np.array([-sz, cz, 0.0])  # Rot_z(φz) e_y: axis of the w-slope rotation
+                    JO[c, :, st.w] += np.outer(ez, st.tw)
+                    Jw[c, :, st.w] -= np.outer(e, st.sw)
+                if rates:
+                    Wp = _skew(W[p])
+                    qdv = qd[st.v]
+                    dvd = st.tv @ qdv
+                    phzd = st.sv @ qdv
+                    if st.w is not None:
+                        qdw = qd[st.w]
+                        dwd = st.tw @ qdw
+                    else:
+                        dwd = 0.0
+                    ud = Wp @ u + Rp @ np.array([0.0, dvd, dwd])
+                    W[c] = W[p] + ez * phzd
+                    JOd[c] = JOd[p] - _skew(ud) @ Jw[p] - S @ Jwd[p]
+                    Jwd[c] = Jwd[p]
+                    JOd[c, :, st.v] += np.outer(Wp @ ey, st.tv)
+                    Jwd[c, :, st.v] += np.outer(Wp @ ez, st.sv)
+                    if st.w is not None:
+                        W[c] -= e * (st.sw @ qdw)
+                        ed = Wp @ e + Rp @ np.array([-cz, -sz, 0.0]) * phzd
+                        JOd[c, :, st.w] += np.outer(Wp @ ez, st.tw)
+                        Jwd[c, :, st.w] -= np.outer(ed, st.sw)
+        if rates:
+            return FrameSet(O, R, JO, Jw, W, JOd, Jwd)
+        return FrameSet(O, R, JO, Jw)
+
+    def screws(self, q, qd=None) -> "ScrewSet":
+        """Frame poses and the world *screw* of every coordinate (faster than :meth:`frames`).
+
+        A rate q̇_k moves every frame outboard of coordinate k rigidly: a point p of such
+        a frame gets the velocity ``T_k + W_k × (p − P_k) = Tbar_k + W_k × p`` with the
+        Plücker moment ``Tbar_k = T_k + P_k × W_k``. Revolute joint: W = joint axis, P = a
+        point on it, T = 0; prismatic joint: T = axis, W = 0; flexible coordinate of a link:
+        T = tip translation, W = tip rotation per unit coordinate, P = the tip.
+        Every T_k and W_k is a column of one frame's rotation matrix times a constant, so
+        their rates are ``ω_f × (·)``. With ``qd`` also ω, Ȯ of the frames and Ṫbar, Ẇ.
+        """
+        q = np.asarray(q, dtype=float)
+        O, R = self._pose_loop(q)
+        ix = self._screw_index
+        dirT = R[ix.t_frame, :, ix.t_col]
+        dirW = R[ix.w_frame, :, ix.w_col]
+        T = ix.t_amp[:, None] * dirT
+        W = ix.w_amp[:, None] * dirW
+        Pk = O[ix.p_frame]
+        Tbar = T + _cross(Pk, W)
+        if qd is None:
+            return ScrewSet(O, R, Tbar, W)
+        qd = np.asarray(qd, dtype=float)
+        mq = self.ancestry * qd[None, :]
+        omega = mq @ W
+        Od = mq @ Tbar + _cross(omega, O)
+        Td = ix.t_amp[:, None] * _cross(omega[ix.t_frame], dirT)
+        Wd = ix.w_amp[:, None] * _cross(omega[ix.w_frame], dirW)
+        Tbar_d = Td + _cross(Od[ix.p_frame], W) + _cross(Pk, Wd)
+        return ScrewSet(O, R, Tbar, W, Od, omega, Tbar_d, Wd)
+
+    def _pose_loop(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        nf = self.n_frames
+        O = np.zeros((nf, 3))
+        R = np.empty((nf, 3, 3))
+        R[0] = np.eye(3)
+        for st in self.steps:
+            p, c = st.parent, st.child
+            Rp = R[p]
+            if isinstance(st, _JointStep):
+                i = st.index
+                if st.revolute:
+                    ang = q[i] + st.offset
+                    ct, sn = math.cos(ang), math.sin(ang)
+                    ca, sa = st.cos_alpha, st.sin_alpha
+                    R[c] = Rp @ np.array(
+                        [[ct, -sn, 0.0], [ca * sn, ca * ct, -sa], [sa * sn, sa * ct, ca]]
+                    )
+                    if st.has_offset:
+                        O[c] = O[p] + Rp @ st.pos_const
+                    else:
+                        O[c] = O[p]
+                else:
+                    R[c] = Rp @ st.rot_const
+                    O[c] = O[p] + Rp @ (st.pos_const + st.axis_local * (q[i] + st.offset))
+            else:
+                qv = q[st.v]
+                dv = float(st.tv @ qv)
+                phz = float(st.sv @ qv)
+                cz, sz = math.cos(phz), math.sin(phz)
+                if st.w is not None:
+                    qw = q[st.w]
+                    dw = float(st.tw @ qw)
+                    phy = -float(st.sw @ qw)
+                    cy, sy = math.cos(phy), math.sin(phy)
+                    rx = np.array(
+                        [[cz * cy, -sz, cz * sy], [sz * cy, cz, sz * sy], [-sy, 0.0, cy]]
+                    )
+                else:
+                    dw = 0.0
+                    rx = np.array([[cz, -sz, 0.0], [sz, cz, 0.0], [0.0, 0.0, 1.0]])
+                R[c] = Rp @ rx
+                O[c] = O[p] + Rp @ np.array([st.length, dv, dw])
+        return O, R
+
+    def poses(self, q) -> tuple[np.ndarray, np.ndarray]:
+        """Origins (n_frames, 3) [m] and rotations (n_frames, 3, 3) of all frames."""
+        fs = self.frames(q)
+        return fs.origin, fs.rotation
+
+    # ------------------------------------------------------------------ points
+    def _local_point(self, q, link: int, s, offset) -> tuple[np.ndarray, np.ndarray]:
+        """Local positions (P, 3) in L_link and the local flexible Jacobian (P, 3, N)."""
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        off = np.asarray(offset, dtype=float).reshape(3)
+        r = np.zeros((len(s), 3))
+        r[:, 0] = s
+        r += off
+        S = np.zeros((len(s), 3, self.n))
+        lnk = self.spec.links[link]
+        if isinstance(lnk, FlexibleLink):
+            if np.any(s < -1e-12) or np.any(s > lnk.length * (1 + 1e-12)):
+                raise ValueError(
+                    f"s = {s!r} must lie on link {link} (0 <= s <= {lnk.length} m)"
+                )
+            bv, bw = self.bases[link]
+            sl = self.flex_slices[link]
+            nv = bv.size
+            phi = bv.evaluate(s, 0)
+            r[:, 1] += phi @ q[sl.start : sl.start + nv]
+            S[:, 1, sl.start : sl.start + nv] = phi
+            if bw is not None:
+                phw = bw.evaluate(s, 0)
+                r[:, 2] += phw @ q[sl.start + nv : sl.stop]
+                S[:, 2, sl.start + nv : sl.stop] = phw
+        return r, S
+
+    def point_position(self, q, link: int, s, offset=(0.0, 0.0, 0.0)) -> np.ndarray:
+        """World position [m] of the point at arc length ``s`` [m] on ``link``.
+
+        For a flexible link the point is the centroid of the cross-section at s (deflected by
+        v(s), w(s)); for a rigid link it is ``(s, 0, 0)`` in the link frame. ``offset`` [m] is
+        added in the link frame. Returns (len(s), 3) for array s, (3,) for scalar s.
+        """
+        q = np.asarray(q, dtype=float)
+        O, R = self.poses(q)
+        f = self.link_frame[link]
+        r, _ = self._local_point(q, link, s, offset)
+        out = O[f] + r @ R[f].T
+        return out[0] if np.ndim(s) == 0 else out
+
+    def point_jacobian(self, q, link: int, s, offset=(0.0, 0.0, 0.0)) -> np.ndarray:
+        """Jacobian ∂p/∂q of the point(s) of :meth:`point_position`: (3, N) or (len(s), 3, N)."""
+        q = np.asarray(q, dtype=float)
+        fs = self.frames(q)
+        f = self.link_frame[link]
+        r, S = self._local_point(q, link, s, offset)
+        Rf = fs.rotation[f]
+        u = r @ Rf.T
+        J = np.empty((len(r), 3, self.n))
+        for k in range(len(r)):
+            J[k] = fs.jac_origin[f] - _skew(u[k]) @ fs.jac_omega[f] + Rf @ S[k]
+        return J[0] if np.ndim(s) == 0 else J
+
+    def point_velocity(self, q, qd, link: int, s, offset=(0.0, 0.0, 0.0)) -> np.ndarray:
+        """World velocity [m/s] of the point(s) of :meth:`point_position`."""
+        return self.point_jacobian(q, link, s, offset) @ np.asarray(qd, dtype=float)
+
+    def tool_position(self, q) -> np.ndarray:
+        """World position of the tool point [m] (3,)."""
+        O, R = self.poses(q)
+        f = self.tip_frame[-1]
+        return O[f] + R[f] @ self.tool_local
+
+    def tool_jacobian(self, q) -> np.ndarray:
+        """Jacobian of the tool point's position (3, N)."""
+        fs = self.frames(q)
+        f = self.tip_frame[-1]
+        u = fs.rotation[f] @ self.tool_local
+        return fs.jac_origin[f] - _skew(u) @ fs.jac_omega[f]
+
+    def tool_velocity(self, q, qd) -> np.ndarray:
+        """World velocity of the tool point [m/s] (3,)."""
+        return self.tool_jacobian(q) @ np.asarray(qd, dtype=float)
+
+    def tool_rotation(self, q) -> np.ndarray:
+        """Rotation matrix of the tool (= tip frame of the last link)."""
+        _, R = self.poses(q)
+        return R[self.tip_frame[-1]]

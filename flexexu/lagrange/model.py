@@ -1,0 +1,598 @@
+"""Lagrangian dynamics of a chain of rigid and flexible links (SPEC §6).
+
+How the energies become small matrix products
+---------------------------------------------
+Every body is fixed in one frame F of the chain (hubs, rigid links and beams in their link
+frame ``L_j``, payloads in the deformed tip frame ``T_j``). In F, a material point has the
+local position ``r = x + Σ_k φ_k(s) q_k e_{d(k)}`` (x its undeformed position, e_{d(k)} the
+bending direction of coordinate k) and its world velocity is ``ṗ = J_p q̇`` with
+
+    J_p = J_O − [R r]× J_ω + R S,     S = ∂r/∂q_f  (columns φ_k e_{d(k)}).
+
+``J_p`` is linear and homogeneous in ``z = (1, x, y, z, φ_1, …, φ_n)``, so every energy
+integral ``∫ (linear in z)ᵀ (linear in z) dm`` depends on the mass distribution of F only
+through its moment matrix ``Z = ∫ z zᵀ dm``. ``Z`` is computed once (Gauss quadrature of
+the tabulated shapes for beams, closed form for rigid bodies) and factored as
+``Z = Σ_i σ_i z_i z_iᵀ`` (eigen-decomposition, σ_i = ±1). The few *virtual particles* z_i
+then give the exact
+
+    M = Σ σ J_pᵀ J_p,    C = Σ σ J_pᵀ J̇_p,    G = −Σ σ z_0 J_pᵀ g,
+
+i.e. the particle form of Lagrange's equations, for which ``Ṁ − 2C = Σ σ (J̇_pᵀJ_p −
+J_pᵀJ̇_p)`` is skew-symmetric by construction. No quadrature runs at evaluation time.
+
+Stiffness: ``K_ff = ∫ EI φ''φ''ᵀ ds`` per direction; joint springs ``½ k (q_j − rest)²``;
+damping: joint viscous dampers and ``β K`` per link.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from flexexu.beam import TipBody
+from flexexu.lagrange.kinematics import ChainKinematics, ScrewSet, rot_x, rot_z
+from flexexu.lagrange.parameters import ChainSpec, FlexibleLink, RigidBody
+from flexexu.lagrange.shapes import LinkBasis, amm_basis, fem_basis
+
+__all__ = ["DynamicsTerms", "ChainModel", "build_model", "outboard_moments"]
+
+
+@dataclass(frozen=True)
+class DynamicsTerms:
+    """M, C, G, K of a chain at one state, with the partition of SPEC §6.
+
+    Attributes
+    ----------
+    M : (N, N) mass matrix
+    C : (N, N) Coriolis/centripetal matrix (``Ṁ − 2C`` skew) or None
+    c : (N,) Coriolis/centripetal vector ``C q̇`` or None
+    G : (N,) gravity vector ``∂V_g/∂q``
+    K : (N, N) stiffness (joint springs on the joint block, ``K_ff`` on the flexible block)
+    nr : int
+        Number of joint coordinates.
+    """
+
+    M: np.ndarray
+    C: np.ndarray | None
+    c: np.ndarray | None
+    G: np.ndarray
+    K: np.ndarray
+    nr: int
+
+    @property
+    def Mrr(self) -> np.ndarray:
+        return self.M[: self.nr, : self.nr]
+
+    @property
+    def Mrf(self) -> np.ndarray:
+        """Coupling block with SPEC §6's orientation: (n_f × n_r), ``M = [[Mrr, Mrfᵀ], [Mrf, Mff]]``."""
+        return self.M[self.nr :, : self.nr]
+
+    @property
+    def Mff(self) -> np.ndarray:
+        return self.M[self.nr :, self.nr :]
+
+    @property
+    def Kff(self) -> np.ndarray:
+        return self.K[self.nr :, self.nr :]
+
+    @property
+    def Cr(self) -> np.ndarray:
+        return self.c[: self.nr]
+
+    @property
+    def Cf(self) -> np.ndarray:
+        return self.c[self.nr :]
+
+    @property
+    def Gr(self) -> np.ndarray:
+        return self.G[: self.nr]
+
+    @property
+    def Gf(self) -> np.ndarray:
+        return self.G[self.nr :]
+
+
+@dataclass(frozen=True)
+class _ParticleGroup:
+    frame: int
+    rows: slice  # rows of the global particle arrays
+    flex: slice | None  # coordinates carried by this frame's beam
+    dirs: np.ndarray | None  # bending direction (1 = y, 2 = z) of each of those coordinates
+    coeff: np.ndarray | None  # (P, n_flex) particle coordinates z_{4+k}
+    nv: int = 0  # the first nv coordinates bend along y, the rest along z
+
+
+def _rigid_pose(spec: ChainSpec, joints: np.ndarray) -> list[np.ndarray]:
+    """Undeformed 4×4 poses (base frame) of L_j and T_j at the given joint values."""
+    T = np.eye(4)
+    out = []
+    prev_length = 0.0
+    for jnt, lnk, qj in zip(spec.joints, spec.links, joints):
+        A = np.eye(4)
+        A[:3, 3] = [jnt.a - prev_length, 0.0, 0.0]
+        B = np.eye(4)
+        B[:3, :3] = rot_x(jnt.alpha)
+        D = np.eye(4)
+        theta, d = (jnt.theta + qj, jnt.d) if jnt.kind == "revolute" else (jnt.theta, jnt.d + qj)
+        D[:3, :3] = rot_z(theta)
+        D[2, 3] = d
+        L = T @ A @ B @ D
+        Tip = L.copy()
+        if isinstance(lnk, FlexibleLink):
+            Tip[:3, 3] += L[:3, 0] * lnk.length
+            prev_length = lnk.length
+        else:
+            prev_length = 0.0
+        out.append((L, Tip))
+        T = Tip
+    return out
+
+
+def _transform_moments(Z4: np.ndarray, pose: np.ndarray) -> np.ndarray:
+    """Moment matrix of a distribution given in a frame with ``pose`` (4×4) relative to a
+    reference frame, expressed in the reference frame (rigid part (1, x, y, z) only)."""
+    A = np.zeros((4, 4))
+    A[0, 0] = 1.0
+    A[1:, 0] = pose[:3, 3]
+    A[1:, 1:] = pose[:3, :3]
+    return A @ Z4 @ A.T
+
+
+def _beam_rigid_moments(link: FlexibleLink) -> np.ndarray:
+    b = link.beam
+    Z = np.zeros((4, 4))
+    Z[0, 0] = b.rhoA * b.length
+    Z[0, 1] = Z[1, 0] = b.rhoA * b.length**2 / 2.0
+    Z[1, 1] = b.rhoA * b.length**3 / 3.0
+    return Z
+
+
+def outboard_moments(spec: ChainSpec, link: int, joints=None) -> np.ndarray:
+    """Rigid moment matrix (4×4, z = (1, x, y, z)) of everything outboard of link ``link``'s
+    tip — its tip body, the following hubs, links and payloads — expressed in its tip frame,
+    at the given joint values (default ``spec.nominal_joints`` or zeros) and zero deflection."""
+    nj = spec.n_joints
+    if joints is None:
+        joints = spec.nominal_joints if spec.nominal_joints is not None else np.zeros(nj)
+    poses = _rigid_pose(spec, np.asarray(joints, dtype=float))
+    ref_inv = np.linalg.inv(poses[link][1])
+    Z = np.zeros((4, 4))
+    lnk = spec.links[link]
+    if isinstance(lnk, FlexibleLink):
+        Z += lnk.tip.moments()
+    for k in range(link + 1, nj):
+        L, Tip = poses[k]
+        rel_L = ref_inv @ L
+        Zl = spec.joints[k].hub.body().moments()
+        lk = spec.links[k]
+        if isinstance(lk, FlexibleLink):
+            Zl = Zl + _beam_rigid_moments(lk)
+            Z += _transform_moments(lk.tip.moments(), ref_inv @ Tip)
+        else:
+            Zl = Zl + lk.body.moments()
+        Z += _transform_moments(Zl, rel_L)
+    return Z
+
+
+def _tip_bodies(Z: np.ndarray) -> tuple[TipBody, TipBody]:
+    """Tip bodies for the v (bending about z) and w (bending about y) directions."""
+    m, hx = Z[0, 0], Z[0, 1]
+    ixx, iyy, izz = Z[1, 1], Z[2, 2], Z[3, 3]
+    jv = max(ixx + iyy, 0.0)
+    jw = max(ixx + izz, 0.0)
+    # Round-off can push hx² a hair above m·J for a point mass on the axis.
+    def clip(h, j):
+        lim = np.sqrt(max(m * j, 0.0))
+        return float(np.clip(h, -lim, lim))
+
+    return (
+        TipBody(mass=float(m), inertia=float(jv), first_moment=clip(hx, jv)),
+        TipBody(mass=float(m), inertia=float(jw), first_moment=clip(hx, jw)),
+    )
+
+
+def _factor_moments(Z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Z = Σ σ_i z_i z_iᵀ: returns particles (P, len(Z)) and signs (P,)."""
+    lam, U = np.linalg.eigh(0.5 * (Z + Z.T))
+    scale = max(np.abs(lam).max(), 1e-300)
+    keep = np.abs(lam) > 1e-14 * scale
+    lam, U = lam[keep], U[:, keep]
+    return (U * np.sqrt(np.abs(lam))).T.copy(), np.sign(lam)
+
+
+class ChainModel:
+    """The Lagrangian model of a chain: kinematics, M, C, G, K, energies.
+
+    Build it with :func:`build_model`. Coordinates ``q = (q_r, q_f)`` as described in
+    :mod:`flexexu.lagrange.parameters`.
+
+    Attributes
+    ----------
+    spec : ChainSpec
+    kinematics : ChainKinematics
+    bases : list of (LinkBasis or None, LinkBasis or None)
+        Per link, the shape bases of the v and w directions.
+    nr, nf, n : int
+        Joint, flexible and total coordinate counts.
+    flex_slices : list of slice or None
+        Per link, its coordinates.
+    method : str
+        "lagrange-amm", "lagrange-fem", "lagrange-rigid" or "lagrange-mixed".
+    """
+
+    def __init__(self, spec: ChainSpec, bases, flex_slices, groups_data, kinematics) -> None:
+        self.spec = spec
+        self.bases = bases
+        self.flex_slices = flex_slices
+        self.nr = spec.n_joints
+        self.n = kinematics.n
+        self.nf = self.n - self.nr
+        self.kinematics = kinematics
+        kinds = {b[0].kind for b in bases if b[0] is not None}
+        self.method = (
+            "lagrange-rigid" if not kinds else f"lagrange-{kinds.pop()}" if len(kinds) == 1 else "lagrange-mixed"
+        )
+        self._build_particles(groups_data)
+        self._build_stiffness()
+
+    # ------------------------------------------------------------ construction
+    def _build_particles(self, groups_data) -> None:
+        zs, sig, fidx, groups = [], [], [], []
+        start = 0
+        for frame, Z, flex, dirs in groups_data:
+            parts, s = _factor_moments(Z)
+            P = len(s)
+            if P == 0:
+                continue
+            nflex = Z.shape[0] - 4
+            full = np.zeros((P, 4 + max(nflex, 0)))
+            full[:, : Z.shape[0]] = parts
+            zs.append(full[:, :4])
+            sig.append(s)
+            fidx.append(np.full(P, frame))
+            groups.append(
+                _ParticleGroup(
+                    frame=frame,
+                    rows=slice(start, start + P),
+                    flex=flex,
+                    dirs=dirs,
+                    coeff=full[:, 4:].copy() if nflex > 0 else None,
+                    nv=int(np.sum(dirs == 1)) if dirs is not None else 0,
+                )
+            )
+            start += P
+        z = np.concatenate(zs) if zs else np.zeros((0, 4))
+        self._z0 = z[:, 0].copy()
+        self._x = z[:, 1:4].copy()
+        self._sigma = np.concatenate(sig) if sig else np.zeros(0)
+        self._frame_of = np.concatenate(fidx) if fidx else np.zeros(0, dtype=int)
+        self._groups = groups
+        self._flex_groups = [g for g in groups if g.flex is not None]
+        self.n_particles = len(self._sigma)
+        self._mask3 = self.kinematics.ancestry[self._frame_of][:, None, :].copy()
+        self._z0_3 = self._z0[:, None, None].copy()
+        self._gravity = np.array(self.spec.gravity)
+        rotor = np.zeros(self.n)
+        for j, jnt in enumerate(self.spec.joints):
+            rotor[j] = jnt.hub.rotor_inertia
+        self._rotor = rotor
+
+    def _build_stiffness(self) -> None:
+        n, nr = self.n, self.nr
+        K = np.zeros((n, n))
+        D = np.zeros((n, n))
+        rest = np.zeros(n)
+        for j, jnt in enumerate(self.spec.joints):
+            K[j, j] = jnt.stiffness
+            D[j, j] = jnt.damping
+            rest[j] = jnt.rest
+        for j, lnk in enumerate(self.spec.links):
+            sl = self.flex_slices[j]
+            if sl is None:
+                continue
+            bv, bw = self.bases[j]
+            a = sl.start
+            kv = bv.stiffness(lnk.beam.EI)
+            K[a : a + bv.size, a : a + bv.size] = kv
+            if bw is not None:
+                kw = bw.stiffness(lnk.beam.EI)
+                K[a + bv.size : sl.stop, a + bv.size : sl.stop] = kw
+            D[sl, sl] = lnk.stiffness_damping * K[sl, sl]
+        self.K = K
+        self.damping_matrix = D
+        self.rest = rest
+        self.Kff = K[nr:, nr:].copy()
+
+    # ------------------------------------------------------------ helpers
+    def zero_state(self) -> np.ndarray:
+        """A coordinate vector of zeros (N,)."""
+        return np.zeros(self.n)
+
+    def coordinates(self, joints=None, flex=None) -> np.ndarray:
+        """Assemble q from joint values (n_r,) and flexible coordinates (n_f,), zero if omitted."""
+        q = np.zeros(self.n)
+        if joints is not None:
+            q[: self.nr] = np.asarray(joints, dtype=float)
+        if flex is not None:
+            q[self.nr :] = np.asarray(flex, dtype=float)
+        return q
+
+    def _check(self, q, name="q") -> np.ndarray:
+        q = np.asarray(q, dtype=float)
+        if q.shape != (self.n,):
+            raise ValueError(f"{name} has shape {q.shape}; expected ({self.n},)")
+        return q
+
+    # ------------------------------------------------------------ particle kinematics
+    def _particles(self, sc: ScrewSet, q, qd=None):
+        """Particle Jacobians J_p (P, 3, N), homogeneous positions ρ = z0 O + R r (P, 3) and,
+        with qd, J̇_p — all from the coordinate screws: for coordinates that move the
+        particle's frame rigidly, column k of J_p is ``z0 Tbar_k − ρ × W_k``; the particle's
+        own beam adds ``R S``."""
+        fi = self._frame_of
+        z0 = self._z0
+        Rf = sc.rotation[fi]
+        r = self._x.copy()
+        for g in self._flex_groups:
+            qg = q[g.flex]
+            r[g.rows, 1] += g.coeff[:, : g.nv] @ qg[: g.nv]
+            if g.nv < len(qg):
+                r[g.rows, 2] += g.coeff[:, g.nv :] @ qg[g.nv :]
+        rho = z0[:, None] * sc.origin[fi] + (Rf @ r[:, :, None])[:, :, 0]
+        mask = self._mask3
+        z3 = self._z0_3
+        J = (z3 * sc.Tbar.T[None] - _skew_rows(rho) @ sc.W.T[None]) * mask
+        for g in self._flex_groups:
+            J[g.rows, :, g.flex] += g.coeff[:, None, :] * sc.rotation[g.frame][:, g.dirs][None]
+        if qd is None:
+            return J, rho, None
+        rhod = J @ qd
+        Jd = (
+            z3 * sc.Tbar_rate.T[None]
+            - _skew_rows(rhod) @ sc.W.T[None]
+            - _skew_rows(rho) @ sc.W_rate.T[None]
+        ) * mask
+        for g in self._flex_groups:
+            Rd = sc.rotation[g.frame][:, g.dirs]
+            wRd = _skew_rows(sc.omega[g.frame][None])[0] @ Rd  # ω × (R e_d)
+            Jd[g.rows, :, g.flex] += g.coeff[:, None, :] * wRd[None]
+        return J, rho, Jd
+
+    # ------------------------------------------------------------ dynamics
+    def mass_matrix(self, q) -> np.ndarray:
+        """Mass matrix M(q) (N, N) [SI]."""
+        q = self._check(q)
+        fs = self.kinematics.screws(q)
+        J, _, _ = self._particles(fs, q)
+        return self._assemble_M(J)
+
+    def _assemble_M(self, J) -> np.ndarray:
+        Js = J * self._sigma[:, None, None]
+        M = np.tensordot(Js, J, axes=([0, 1], [0, 1]))
+        M = 0.5 * (M + M.T)
+        M[np.diag_indices(self.n)] += self._rotor
+        return M
+
+    def coriolis_matrix(self, q, qd) -> np.ndarray:
+        """Coriolis/centripetal matrix C(q, q̇) (N, N) with ``Ṁ − 2C`` skew-symmetric."""
+        q, qd = self._check(q), self._check(qd, "qd")
+        fs = self.kinematics.screws(q, qd)
+        J, _, Jd = self._particles(fs, q, qd)
+        return np.tensordot(J * self._sigma[:, None, None], Jd, axes=([0, 1], [0, 1]))
+
+    def coriolis_vector(self, q, qd) -> np.ndarray:
+        """Coriolis/centripetal forces ``C(q, q̇) q̇`` (N,)."""
+        return self.coriolis_matrix(q, qd) @ np.asarray(qd, dtype=float)
+
+    def gravity_vector(self, q) -> np.ndarray:
+        """Gravity forces ``G(q) = ∂V_g/∂q`` (N,)."""
+        q = self._check(q)
+        fs = self.kinematics.screws(q)
+        J, _, _ = self._particles(fs, q)
+        return self._assemble_G(J)
+
+    def _assemble_G(self, J) -> np.ndarray:
+        if not np.any(self._gravity):
+            return np.zeros(self.n)
+        return -np.einsum("p,pan,a->n", self._sigma * self._z0, J, self._gravity)
+
+    def dynamics(self, q, qd=None) -> DynamicsTerms:
+        """M, C (matrix and vector), G and K at (q, q̇) in one pass (C omitted without q̇)."""
+        q = self._check(q)
+        if qd is None:
+            fs = self.kinematics.screws(q)
+            J, _, _ = self._particles(fs, q)
+            return DynamicsTerms(self._assemble_M(J), None, None, self._assemble_G(J), self.K, self.nr)
+        qd = self._check(qd, "qd")
+        fs = self.kinematics.screws(q, qd)
+        J, _, Jd = self._particles(fs, q, qd)
+        Js = J * self._sigma[:, None, None]
+        C = np.tensordot(Js, Jd, axes=([0, 1], [0, 1]))
+        return DynamicsTerms(self._assemble_M(J), C, C @ qd, self._assemble_G(J), self.K, self.nr)
+
+    def elastic_forces(self, q) -> np.ndarray:
+        """Spring and strain forces ``K (q − rest)`` (N,) (rest values on the joint block)."""
+        q = self._check(q)
+        return self.K @ (q - self.rest)
+
+    def damping_forces(self, qd) -> np.ndarray:
+        """Joint and structural damping forces ``D q̇`` (N,)."""
+        return self.damping_matrix @ self._check(qd, "qd")
+
+    def accelerations(self, q, qd, tau) -> np.ndarray:
+        """q̈ from ``M q̈ = [τ; 0] − C q̇ − G − K (q − rest) − D q̇`` (N,)."""
+        t = self.dynamics(q, qd)
+        rhs = -t.c - t.G - self.K @ (np.asarray(q, float) - self.rest) - self.damping_matrix @ qd
+        rhs[: self.nr] += np.asarray(tau, dtype=float)
+        return np.linalg.solve(t.M, rhs)
+
+    # ------------------------------------------------------------ energies
+    def kinetic_energy(self, q, qd) -> float:
+        """½ q̇ᵀ M q̇ [J]."""
+        qd = self._check(qd, "qd")
+        return 0.5 * float(qd @ self.mass_matrix(q) @ qd)
+
+    def gravity_energy(self, q) -> float:
+        """Gravitational potential ``−gᵀ ∫ p dm`` [J] (zero at the base origin)."""
+        q = self._check(q)
+        if not np.any(self._gravity):
+            return 0.0
+        fs = self.kinematics.screws(q)
+        _, pos, _ = self._particles(fs, q)
+        return -float(self._gravity @ ((self._sigma * self._z0) @ pos))
+
+    def elastic_energy(self, q) -> float:
+        """Strain energy plus joint-spring energy ``½ (q − rest)ᵀ K (q − rest)`` [J]."""
+        dq = self._check(q) - self.rest
+        return 0.5 * float(dq @ self.K @ dq)
+
+    def potential_energy(self, q) -> float:
+        """Gravity + strain + spring energy [J]."""
+        return self.gravity_energy(q) + self.elastic_energy(q)
+
+    def total_energy(self, q, qd) -> float:
+        """Kinetic + potential energy [J]."""
+        return self.kinetic_energy(q, qd) + self.potential_energy(q)
+
+    def mass_properties(self, q) -> tuple[float, np.ndarray]:
+        """Total mass [kg] and centre of mass [m] (world) at q."""
+        q = self._check(q)
+        fs = self.kinematics.screws(q)
+        _, pos, _ = self._particles(fs, q)
+        w = self._sigma * self._z0
+        m = float(w @ self._z0)
+        return m, (w @ pos) / m
+
+    # ------------------------------------------------------------ kinematics shortcuts
+    def tool_position(self, q) -> np.ndarray:
+        """World position of the tool point [m]."""
+        return self.kinematics.tool_position(self._check(q))
+
+    def tool_jacobian(self, q) -> np.ndarray:
+        """Tool Jacobian (3, N)."""
+        return self.kinematics.tool_jacobian(self._check(q))
+
+    def tool_velocity(self, q, qd) -> np.ndarray:
+        """Tool velocity [m/s]."""
+        return self.kinematics.tool_velocity(self._check(q), self._check(qd, "qd"))
+
+    def point_position(self, q, link: int, s, offset=(0.0, 0.0, 0.0)) -> np.ndarray:
+        """World position of the point at arc length s [m] on ``link`` (see ChainKinematics)."""
+        return self.kinematics.point_position(self._check(q), link, s, offset)
+
+    def point_jacobian(self, q, link: int, s, offset=(0.0, 0.0, 0.0)) -> np.ndarray:
+        """Jacobian of :meth:`point_position` (3, N) or (len(s), 3, N)."""
+        return self.kinematics.point_jacobian(self._check(q), link, s, offset)
+
+    def point_velocity(self, q, qd, link: int, s, offset=(0.0, 0.0, 0.0)) -> np.ndarray:
+        """World velocity of :meth:`point_position` [m/s]."""
+        return self.kinematics.point_velocity(self._check(q), self._check(qd, "qd"), link, s, offset)
+
+    def deflection(self, q, link: int, s, derivative: int = 0) -> np.ndarray:
+        """Local deflection (v, w) of ``link`` at s [m] (derivative 0), slopes (1) or
+        curvatures (2): (len(s), 2) [m, rad, 1/m]; w = 0 for planar chains."""
+        q = self._check(q)
+        sl = self.flex_slices[link]
+        if sl is None:
+            raise ValueError(f"link = {link} is rigid: it has no deflection")
+        bv, bw = self.bases[link]
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        out = np.zeros((len(s), 2))
+        out[:, 0] = bv.evaluate(s, derivative) @ q[sl.start : sl.start + bv.size]
+        if bw is not None:
+            out[:, 1] = bw.evaluate(s, derivative) @ q[sl.start + bv.size : sl.stop]
+        return out
+
+
+def _skew_rows(u: np.ndarray) -> np.ndarray:
+    """Skew matrices [u_p]× (P, 3, 3) of the rows of u (P, 3)."""
+    out = np.zeros((len(u), 3, 3))
+    out[:, 0, 1] = -u[:, 2]
+    out[:, 0, 2] = u[:, 1]
+    out[:, 1, 0] = u[:, 2]
+    out[:, 1, 2] = -u[:, 0]
+    out[:, 2, 0] = -u[:, 1]
+    out[:, 2, 1] = u[:, 0]
+    return out
+
+
+def build_model(spec: ChainSpec, shapes_from: "ChainModel | None" = None) -> ChainModel:
+    """Build the Lagrangian model of ``spec``: shape bases, moment matrices, particles, K.
+
+    AMM links get clamped–mass shapes whose payload is everything outboard of them in the
+    nominal configuration (see :class:`FlexibleLink`); FEM links get Hermite elements.
+
+    Parameters
+    ----------
+    spec : ChainSpec
+    shapes_from : ChainModel, optional
+        Reuse this model's shape functions (same link lengths and discretisation), so that
+        the flexible coordinates mean the same deflections in both models — e.g. an
+        estimated model with scaled masses and stiffness for a controller (mass-normalised
+        AMM shapes would otherwise be rescaled with the masses).
+    """
+    if not isinstance(spec, ChainSpec):
+        raise ValueError(f"spec = {spec!r} must be a ChainSpec")
+    if shapes_from is not None:
+        if len(shapes_from.spec.links) != len(spec.links) or shapes_from.spec.spatial != spec.spatial:
+            raise ValueError("shapes_from must be a model of a chain with the same links and directions")
+    nr = spec.n_joints
+    bases: list = []
+    flex_slices: list = []
+    start = nr
+    for j, lnk in enumerate(spec.links):
+        if not isinstance(lnk, FlexibleLink):
+            if shapes_from is not None and shapes_from.bases[j][0] is not None:
+                raise ValueError(f"shapes_from: link {j} is flexible there but rigid here")
+            bases.append((None, None))
+            flex_slices.append(None)
+            continue
+        if shapes_from is not None:
+            bv, bw = shapes_from.bases[j]
+            if bv is None or abs(bv.beam.length - lnk.length) > 1e-12 * lnk.length or bv.kind != lnk.discretisation:
+                raise ValueError(f"shapes_from: link {j} differs in length or discretisation")
+        elif lnk.discretisation == "fem":
+            bv = fem_basis(lnk.beam, lnk.count)
+            bw = bv if spec.spatial else None
+        else:
+            if lnk.payload_for_modes is not None:
+                tv = tw = lnk.payload_for_modes
+            else:
+                tv, tw = _tip_bodies(outboard_moments(spec, j))
+            bv = amm_basis(lnk.beam, tv, lnk.count)
+            bw = (bv if tw == tv else amm_basis(lnk.beam, tw, lnk.count)) if spec.spatial else None
+        size = bv.size + (bw.size if bw is not None else 0)
+        bases.append((bv, bw))
+        flex_slices.append(slice(start, start + size))
+        start += size
+
+    kin = ChainKinematics(spec, bases, flex_slices, start)
+    groups = []
+    for j, (jnt, lnk) in enumerate(zip(spec.joints, spec.links)):
+        f_link = kin.link_frame[j]
+        f_tip = kin.tip_frame[j]
+        rigid = jnt.hub.body().moments()
+        if isinstance(lnk, FlexibleLink):
+            bv, bw = bases[j]
+            ncoef = bv.size + (bw.size if bw is not None else 0)
+            s, w = bv.s, bv.weights
+            if bw is not None and not np.array_equal(bw.s, s):
+                raise RuntimeError("v and w bases of one link must share their quadrature")
+            zq = np.zeros((len(s), 4 + ncoef))
+            zq[:, 0] = 1.0
+            zq[:, 1] = s
+            zq[:, 4 : 4 + bv.size] = bv.values
+            dirs = np.ones(ncoef, dtype=int)
+            if bw is not None:
+                zq[:, 4 + bv.size :] = bw.values
+                dirs[bv.size :] = 2
+            Z = lnk.beam.rhoA * (zq * w[:, None]).T @ zq
+            Z[:4, :4] += rigid
+            groups.append((f_link, Z, flex_slices[j], dirs))
+            groups.append((f_tip, lnk.tip.moments(), None, None))
+        else:
+            groups.append((f_link, rigid + lnk.body.moments(), None, None))
+    return ChainModel(spec, bases, flex_slices, groups, kin)

@@ -1,0 +1,157 @@
+"""Shape-function bases of a flexible link (assumed modes or Hermite FEM) with quadrature tables.
+
+A basis gives n functions φ_k(s) on 0 <= s <= ℓ with φ_k(0) = φ_k'(0) = 0 (clamped in the
+link frame). Everything the Lagrangian model needs is tabulated once at Gauss points:
+values and second derivatives (for the moment matrix ``∫ρA z zᵀ`` and the stiffness
+``∫EI φ''φ''ᵀ``), and the tip values φ(ℓ), φ'(ℓ) (for the elastic transform).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from flexexu._checks import require_int_at_least
+from flexexu.beam import BeamProperties, TipBody
+
+__all__ = ["LinkBasis", "amm_basis", "fem_basis", "gauss_points"]
+
+
+def gauss_points(length: float, panels: int, order: int) -> tuple[np.ndarray, np.ndarray]:
+    """Composite Gauss–Legendre rule on [0, length]: ``panels`` equal panels of ``order`` points.
+
+    Returns
+    -------
+    s, w : numpy.ndarray
+        Abscissae [m] and weights [m].
+    """
+    x, w = np.polynomial.legendre.leggauss(order)
+    h = length / panels
+    starts = h * np.arange(panels)
+    s = (starts[:, None] + 0.5 * h * (x[None, :] + 1.0)).ravel()
+    ww = np.tile(0.5 * h * w, panels)
+    return s, ww
+
+
+@dataclass(frozen=True)
+class LinkBasis:
+    """Shape functions of one bending direction of a flexible link, tabulated.
+
+    Attributes
+    ----------
+    kind : str
+        "amm" or "fem".
+    beam : BeamProperties
+        The link.
+    size : int
+        Number of functions n.
+    s : numpy.ndarray
+        Gauss abscissae [m].
+    weights : numpy.ndarray
+        Gauss weights [m].
+    values : numpy.ndarray
+        (len(s), n) φ_k(s) [-] (AMM: mass-normalised, unit 1/√kg; FEM: nodal DOFs).
+    curvature : numpy.ndarray
+        (len(s), n) φ_k''(s) [1/m²].
+    tip_value, tip_slope : numpy.ndarray
+        φ_k(ℓ), φ_k'(ℓ).
+    info : dict
+        AMM: "beta", "omega_rad_s", "tip" (the TipBody the shapes belong to); FEM: "elements".
+    """
+
+    kind: str
+    beam: BeamProperties
+    size: int
+    s: np.ndarray
+    weights: np.ndarray
+    values: np.ndarray
+    curvature: np.ndarray
+    tip_value: np.ndarray
+    tip_slope: np.ndarray
+    evaluator: object = field(repr=False)
+    info: dict = field(default_factory=dict)
+
+    def evaluate(self, s, derivative: int = 0) -> np.ndarray:
+        """φ_k^(derivative)(s) at positions s [m] → (len(s), n)."""
+        return self.evaluator(np.atleast_1d(np.asarray(s, dtype=float)), derivative)
+
+    def stiffness(self, EI: float | None = None) -> np.ndarray:
+        """Bending stiffness matrix ``∫ EI φ''φ''ᵀ ds`` (EI [N m²], default the basis beam's)."""
+        c = self.curvature
+        ei = self.beam.EI if EI is None else float(EI)
+        return ei * (c * self.weights[:, None]).T @ c
+
+
+def amm_basis(beam: BeamProperties, tip: TipBody, count: int) -> LinkBasis:
+    """Clamped–mass assumed modes of ``beam`` carrying ``tip`` (flexible's ClampedMassModes).
+
+    The shapes are mass-normalised with the tip body included, so a single clamped link
+    carrying exactly ``tip`` has ``Mff = I`` and ``K = diag(ω²)``.
+    """
+    from flexexu.amm import ClampedMassModes
+
+    count = require_int_at_least("count", count, 1)
+    modes = ClampedMassModes(beam, tip, count)
+    # β up to ≈ (count + ½)π: sinh/cosh and sin/cos of that argument are resolved to
+    # machine precision by 12-point panels, one panel per half-wave, plus margin.
+    panels = count + 2
+    s, w = gauss_points(beam.length, panels, 12)
+
+    def evaluator(x: np.ndarray, derivative: int) -> np.ndarray:
+        return np.asarray(modes.phi(x, derivative), dtype=float).reshape(len(x), count)
+
+    end = np.array([beam.length])
+    return LinkBasis(
+        kind="amm",
+        beam=beam,
+        size=count,
+        s=s,
+        weights=w,
+        values=evaluator(s, 0),
+        curvature=evaluator(s, 2),
+        tip_value=evaluator(end, 0)[0],
+        tip_slope=evaluator(end, 1)[0],
+        evaluator=evaluator,
+        info={
+            "beta": np.asarray(modes.beta, dtype=float),
+            "omega_rad_s": np.asarray(modes.omega_rad_s, dtype=float),
+            "tip": tip,
+        },
+    )
+
+
+def fem_basis(beam: BeamProperties, elements: int) -> LinkBasis:
+    """Hermite cubic elements, node 0 clamped: DOFs (w_1, w_1', …, w_E, w_E') [m, rad]."""
+    from flexexu.fem import hermite_shape_functions
+
+    elements = require_int_at_least("elements", elements, 1)
+    le = beam.length / elements
+    n = 2 * elements
+
+    def evaluator(x: np.ndarray, derivative: int) -> np.ndarray:
+        e = np.clip(np.floor(x / le).astype(int), 0, elements - 1)
+        xi = x / le - e
+        local = np.asarray(hermite_shape_functions(xi, le, derivative), dtype=float)
+        out = np.zeros((len(x), n + 2))
+        rows = np.arange(len(x))
+        for k in range(4):
+            out[rows, 2 * e + k] = local[:, k]
+        return out[:, 2:]  # drop the clamped node's two DOFs
+
+    # Products of cubics are of degree 6: 4 Gauss points per element are exact.
+    s, w = gauss_points(beam.length, elements, 4)
+    end = np.array([beam.length])
+    return LinkBasis(
+        kind="fem",
+        beam=beam,
+        size=n,
+        s=s,
+        weights=w,
+        values=evaluator(s, 0),
+        curvature=evaluator(s, 2),
+        tip_value=evaluator(end, 0)[0],
+        tip_slope=evaluator(end, 1)[0],
+        evaluator=evaluator,
+        info={"elements": elements},
+    )
