@@ -47,14 +47,15 @@ Numerical design (why it is done this way)
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.polynomial.legendre import leggauss
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
+from scipy.special import roots_legendre
 
 from flexexu._checks import require_finite, require_int_at_least, require_nonnegative
 from flexexu.beam import BeamProperties, TipBody
@@ -313,7 +314,8 @@ def clamped_mass_roots(count: int, M: float = 0.0, J: float = 0.0, D: float = 0.
     Every root is isolated by the Wittrick–Williams count (:func:`root_count_below`) on a grid
     of ``grid_per_pi`` points per π, refined by bisection of the count where an interval holds
     more than one root, then solved with ``brentq`` on f/cosh β. A double root (possible only
-    for D < 0, see the module notes) is returned twice, located at the zero of f'.
+    for D < 0, see the module notes) is returned twice, located at the zero of f' (two roots
+    closer than ~1e-7 relative, which rounding of f cannot separate, are treated the same).
 
     Parameters
     ----------
@@ -455,6 +457,14 @@ def _shape_coefficients(beta: np.ndarray, M: float, J: float, D: float):
     return a * scale, bb * scale, p * scale, q * scale
 
 
+@functools.lru_cache(maxsize=32)
+def _gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
+    x, w = roots_legendre(n)
+    x.setflags(write=False)
+    w.setflags(write=False)
+    return x, w
+
+
 def _gauss_count(beta_max: float) -> int:
     # ψiψj oscillates with up to 2β_max/(2π) periods plus an e^{β(η−1)} boundary layer;
     # Gauss–Legendre with n points integrates degree 2n−1 exactly. n = 1.2 β + 40 gives
@@ -526,7 +536,7 @@ class ClampedMassModes:
     def _gauss(self, n: int | None):
         n = _gauss_count(float(self.beta[-1])) if n is None else require_int_at_least(
             "n_quad", n, 2)
-        x, w = leggauss(n)
+        x, w = _gauss_legendre(n)
         return 0.5 * (x + 1.0), 0.5 * w
 
     def _eval(self, eta: np.ndarray, k: int) -> np.ndarray:
@@ -560,6 +570,11 @@ class ClampedMassModes:
         -------
         numpy.ndarray
             Shape (len(eta), count) (1-D input; scalar input gives (count,)).
+
+        Notes
+        -----
+        The SPEC form normalises the cos βη coefficient to 1; for D < 0 a mode can have that
+        coefficient ≈ 0 (νi → ∞) and this form then blows up. :meth:`phi` is unaffected.
         """
         k = self._check_derivative(derivative)
         e = np.asarray(eta, dtype=float)

@@ -295,9 +295,13 @@ def test_kbeam_psd_only_with_negative_offdiagonal():
     # off-diagonal entry is negative (scan of β in (0, 12), step 1e-3; PSD windows
     # (0, 1.8751] and (7.8532, 7.8548] = (cc2, cf3) — the next one, (cc4, cf5), is 1e-6 wide)
     bs = np.arange(1e-3, 12.0, 1e-4)
-    ks = np.array([_tip_stiffness(b) for b in bs])
-    psd = np.linalg.eigvalsh(ks)[:, 0] >= 0
-    assert psd.any() and np.all(ks[psd, 0, 1] < 0)
+    c, s, ch, sh = np.cos(bs), np.sin(bs), np.cosh(bs), np.sinh(bs)
+    om = 1 - ch * c
+    k11, k12, k22 = bs**3 * (ch * s + sh * c) / om, -(bs**2) * sh * s / om, bs * (ch * s - sh * c) / om
+    np.testing.assert_allclose([k11[5000], k12[5000], k22[5000]],
+                               _tip_stiffness(bs[5000]).ravel()[[0, 1, 3]], rtol=1e-13)
+    psd = (k11 >= 0) & (k22 >= 0) & (k11 * k22 - k12**2 >= 0)
+    assert psd.any() and np.all(k12[psd] < 0)
     assert np.any(psd & (bs > 7.85)) and not np.any(psd & (bs > 2.0) & (bs < 7.8))
 
 
