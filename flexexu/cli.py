@@ -79,7 +79,8 @@ def load_model(name: str):
     """Import ``models/<module>.py`` of the source checkout for the model ``name``.
 
     A model script exposes ``add_arguments(parser)`` (its own options), ``cli(args) -> int``
-    (run from parsed options, write outputs) and ``run(...) -> result`` (the Python API).
+    (run from parsed options, write outputs) and ``run(...) -> result`` (the Python API);
+    optionally ``add_calibrate_arguments(parser)`` and ``calibrate_cli(args) -> int``.
     """
     import importlib.util
 
@@ -111,6 +112,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
     module = load_model(args.model)
     margs = _model_parser(args.model, module).parse_args(args.rest)
     return int(module.cli(margs) or 0)
+
+
+def _cmd_calibrate(args: argparse.Namespace) -> int:
+    module = load_model(args.model)
+    if not hasattr(module, "calibrate_cli"):
+        raise UsageError(f"model {args.model!r} has no calibration")
+    p = _Parser(prog=f"flexexu calibrate {args.model}")
+    p.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
+    module.add_calibrate_arguments(p)
+    return int(module.calibrate_cli(p.parse_args(args.rest)) or 0)
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
@@ -149,6 +160,12 @@ def _build_parser() -> _Parser:
     r.add_argument("model", help="one of: " + ", ".join(MODELS))
     r.add_argument("rest", nargs=argparse.REMAINDER, help="model options (flexexu run MODEL -h)")
     r.set_defaults(func=_cmd_run)
+
+    c = sub.add_parser("calibrate", help="fit a model's unknown parameters to targets",
+                       add_help=False)
+    c.add_argument("model", help="one of: " + ", ".join(MODELS))
+    c.add_argument("rest", nargs=argparse.REMAINDER, help="calibration options")
+    c.set_defaults(func=_cmd_calibrate)
 
     v = sub.add_parser("validate", help="run the cross-check suite and write the report")
     v.add_argument("--out", type=Path, required=True, help="output folder for the report")
