@@ -825,7 +825,9 @@ class ChainModes:
     axial_omega_rad_s : numpy.ndarray
         Frequencies of the modes classified as axial [rad/s].
     rigid_body_modes : int
-        Number of eigenvalues with |ω²| below ``zero_tolerance`` (mechanism modes).
+        Number of mechanism modes removed (joints neither held nor sprung, no gravity).
+    rigid_body_omega_squared : numpy.ndarray
+        Their eigenvalues ω² [rad²/s²] (round-off size).
     transverse_share : numpy.ndarray
         Transverse share of each returned bending mode (1 = pure bending).
     held : tuple of int
@@ -837,6 +839,7 @@ class ChainModes:
     omega_rad_s: np.ndarray
     axial_omega_rad_s: np.ndarray
     rigid_body_modes: int
+    rigid_body_omega_squared: np.ndarray
     transverse_share: np.ndarray
     held: tuple
     variant: str
@@ -852,7 +855,6 @@ def chain_modes(
     state: tuple[np.ndarray, np.ndarray] | None = None,
     held: Sequence[int] = (),
     variant: str = "flexible",
-    zero_tolerance: float = 1e-6,
 ) -> ChainModes:
     """Natural frequencies of the chain linearised about a configuration.
 
@@ -870,6 +872,10 @@ def chain_modes(
     >= :data:`BENDING_SHARE_THRESHOLD` are bending. For straight (or folded, collinear) links
     the two sets decouple exactly; for other configurations they mix weakly.
 
+    Mechanism (rigid-body) modes are counted structurally, not by a threshold on ω² (whose
+    round-off scales with the largest eigenvalue): without gravity, every joint that is
+    neither held nor sprung adds one; that many eigenvalues of smallest |ω²| are removed.
+
     Parameters
     ----------
     chain : Chain
@@ -880,8 +886,6 @@ def chain_modes(
         Joints to hold (e.g. those locked during a run).
     variant : str
         "flexible" or "rigid".
-    zero_tolerance : float
-        |ω²| [rad²/s²] below which a mode counts as a rigid-body (mechanism) mode.
 
     Returns
     -------
@@ -912,7 +916,13 @@ def chain_modes(
             transverse += (nrm @ dp) ** 2 + (nrm @ ds) ** 2
     total = transverse + axial
     share = np.where(total > 0.0, transverse / np.where(total > 0, total, 1.0), 1.0)
-    rigid = np.abs(lam) < zero_tolerance
+    held_set = set(int(j) for j in held)
+    n_mech = 0
+    if not any(chain.gravity):
+        n_mech = sum(1 for j, jd in enumerate(chain.joints)
+                     if j not in held_set and jd.spring_stiffness == 0.0)
+    rigid = np.zeros(lam.size, dtype=bool)
+    rigid[np.argsort(np.abs(lam))[:n_mech]] = True
     bending = (share >= BENDING_SHARE_THRESHOLD) & ~rigid
     axial_m = (share < BENDING_SHARE_THRESHOLD) & ~rigid
     order = np.argsort(lam)
@@ -922,6 +932,7 @@ def chain_modes(
         omega_rad_s=np.sqrt(np.clip(lam[b], 0.0, None)),
         axial_omega_rad_s=np.sqrt(np.clip(lam[a], 0.0, None)),
         rigid_body_modes=int(np.count_nonzero(rigid)),
+        rigid_body_omega_squared=lam[rigid],
         transverse_share=share[b],
         held=tuple(held),
         variant=variant,

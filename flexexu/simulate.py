@@ -70,6 +70,7 @@ __all__ = [
     "simulate",
     "default_step",
     "hermite_crossing",
+    "static_state",
 ]
 
 # clamped–free roots β_k (k = 1..4); higher ones (2k−1)π/2 to better than 1e-7
@@ -325,43 +326,47 @@ class _LockWatch:
         self.inner = model._inner_index
         self.ref = np.array([jh.reference_angle for jh in model.joints])
         self.joints = sorted(armed)
+        # (outer index, inner index or -1, reference angle, lock) per armed joint
+        self.items = [(int(self.outer[j]), int(self.inner[j]), float(self.ref[j]), armed[j])
+                      for j in self.joints]
         self.cur = exu.ConfigurationType.Current
         self.sos = exu.ConfigurationType.StartOfStep
 
-    def _angles(self, x, joints, ref=True):
-        out = x[self.outer[joints]]
-        inn = self.inner[joints]
-        out = out - np.where(inn >= 0, x[np.maximum(inn, 0)], 0.0)
-        return out + self.ref[joints] if ref else out
+    def _angle(self, x, k: int, ref: bool = True) -> float:
+        o, i, r, _ = self.items[k]
+        a = x[o] - (x[i] if i >= 0 else 0.0)
+        return a + r if ref else a
 
     def post_newton(self, mbs, t):
+        # cheap path: two coordinate fetches and scalar arithmetic per armed lock
         sd = self.sd
-        js = self.joints
         q1 = sd.GetODE2Coordinates(self.cur)
         q0 = sd.GetODE2Coordinates(self.sos)
-        a1 = self._angles(q1, js)
-        a0 = self._angles(q0, js)
-        for k, j in enumerate(js):
-            lock = self.armed[j]
-            err1 = a1[k] - lock.angle
-            crossed = lock.crossed(a0[k], a1[k])
-            if not crossed:
+        for k, (o, i, r, lock) in enumerate(self.items):
+            if i >= 0:
+                a1 = q1[o] - q1[i] + r
+                a0 = q0[o] - q0[i] + r
+            else:
+                a1 = q1[o] + r
+                a0 = q0[o] + r
+            if not lock.crossed(a0, a1):
                 continue
-            if abs(err1) <= self.tol:
+            j = self.joints[k]
+            if abs(a1 - lock.angle) <= self.tol:
                 self.pending = (j, float(t), None)
                 return [0.0, -1.0]
             t0 = sd.GetTime(self.sos)
             h = t - t0
             v1 = sd.GetODE2Coordinates_t(self.cur)
             v0 = sd.GetODE2Coordinates_t(self.sos)
-            d1 = self._angles(v1, [j], ref=False)[0]
-            d0 = self._angles(v0, [j], ref=False)[0]
-            s = hermite_crossing(a0[k], a1[k], d0, d1, h, lock.angle)
+            d1 = self._angle(v1, k, ref=False)
+            d0 = self._angle(v0, k, ref=False)
+            s = hermite_crossing(a0, a1, d0, d1, h, lock.angle)
             if s < self.min_step:
                 # too short a step for index-3 generalized-α: extrapolate from step start
-                acc = sd.GetODE2Coordinates_tt(self.sos)
-                q = np.asarray(q0) + np.asarray(v0) * s + 0.5 * np.asarray(acc) * s * s
-                v = np.asarray(v0) + np.asarray(acc) * s
+                acc = np.asarray(sd.GetODE2Coordinates_tt(self.sos))
+                q = np.asarray(q0) + np.asarray(v0) * s + 0.5 * acc * s * s
+                v = np.asarray(v0) + acc * s
                 self.pending = (j, float(t0 + s), (q, v))
                 return [0.0, -1.0]
             self.rejections += 1
@@ -583,3 +588,48 @@ def simulate(
         locked=tuple(sorted(active)), coordinates=q, velocities=v, settings=settings,
         wall_time=_time.perf_counter() - wall0, model=model,
     )
+
+
+def static_state(
+    chain: Chain,
+    held: Sequence[int] = (),
+    variant: str = "flexible",
+    load_steps: int = 5,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Static equilibrium of ``chain`` (gravity, springs, constant joint torques) with the joints
+    in ``held`` locked at their initial angles, by Exudyn's static solver.
+
+    Parameters
+    ----------
+    chain : Chain
+        The description; its initial angles are the starting guess (and the held angles).
+    held : sequence of int
+        Joints held fixed.
+    variant : str
+        "flexible" or "rigid".
+    load_steps : int
+        Number of load steps of the static solver (>= 1).
+
+    Returns
+    -------
+    (q, v) : tuple of numpy.ndarray
+        Total coordinates and zero velocities, usable as ``state`` of
+        :func:`flexexu.chain_builder.build_chain` / :func:`flexexu.chain_builder.chain_modes`.
+    """
+    load_steps = require_int_at_least("load_steps", load_steps, 1)
+    model = build_chain(chain, variant=variant, held=held, sensors=False)
+    ss = quiet_settings()
+    ss.staticSolver.numberOfLoadSteps = load_steps
+    # the residual has a round-off floor of ~1e-8 N (EA ~ 1e7 N times machine precision):
+    # an absolute tolerance below it stalls Newton on small loads
+    ss.staticSolver.newton.absoluteTolerance = 1e-7
+    try:
+        ok = model.mbs.SolveStatic(ss, updateInitialValues=False)
+    except Exception as exc:  # Exudyn raises its own SolverError
+        raise SolverError(f"static solver failed: {exc}") from exc
+    if not ok:
+        raise SolverError("static solver did not converge")
+    q, _ = model.current_state()
+    if not np.all(np.isfinite(q)):
+        raise SolverError("static solver returned NaN coordinates")
+    return q, np.zeros_like(q)
