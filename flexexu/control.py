@@ -102,6 +102,7 @@ __all__ = [
     "ControllerHook",
     "attach_controller",
     "generalized_alpha_parameters",
+    "zoh_step_map",
     "zoh_spectral_radius",
     "zoh_pd_critical_kv",
 ]
@@ -109,12 +110,12 @@ __all__ = [
 
 # ---------------------------------------------------------------------------- data
 def _vector(name: str, value, size: int | None = None) -> np.ndarray:
-    arr = np.atleast_1d(np.asarray(value, dtype=float)).copy()
+    arr = np.array(value, dtype=float, ndmin=1)
     if arr.ndim != 1:
         raise ValueError(f"{name} = {value!r} must be a 1-D array")
-    if size is not None and arr.shape != (size,):
+    if size is not None and arr.shape[0] != size:
         raise ValueError(f"{name} has shape {arr.shape}; expected ({size},)")
-    if not np.all(np.isfinite(arr)):
+    if not math.isfinite(arr.sum()):  # a NaN or ±inf entry makes the sum non-finite
         raise ValueError(f"{name} = {value!r} must be finite")
     return arr
 
@@ -167,6 +168,20 @@ class MeasuredState:
     def n_joints(self) -> int:
         """Number of joint coordinates n_r."""
         return self.qr.size
+
+    @classmethod
+    def from_arrays(cls, t: float, qr: np.ndarray, qr_dot: np.ndarray,
+                    qf: np.ndarray | None = None, qf_dot: np.ndarray | None = None,
+                    end_point: np.ndarray | None = None,
+                    end_point_rate: np.ndarray | None = None) -> "MeasuredState":
+        """Build without the checks of ``__init__`` (≈ 10× faster): for plant readers that
+        already hold finite 1-D float arrays of consistent sizes, called once per step."""
+        obj = object.__new__(cls)
+        for name, value in (("t", float(t)), ("qr", qr), ("qr_dot", qr_dot), ("qf", qf),
+                            ("qf_dot", qf_dot), ("end_point", end_point),
+                            ("end_point_rate", end_point_rate)):
+            object.__setattr__(obj, name, value)
+        return obj
 
 
 @dataclass(frozen=True)
@@ -834,6 +849,33 @@ def _zoh_map(M, D, K, B, Kp, Kv, C, h, rho):
     return T
 
 
+def zoh_step_map(mass, stiffness, input_matrix, kp, kv, step: float,
+                 spectral_radius: float | None = None, damping=None,
+                 output_matrix=None) -> np.ndarray:
+    """One-step map of a linear plant under a sampled PD law held over each step.
+
+    Arguments as :func:`zoh_spectral_radius`. Returns the matrix A with ``x_{k+1} = A x_k``:
+    for exact ZOH ``x = (q, q̇)`` (2n); for generalized-α ``x = (q, q̇, a, ü)`` (4n: the
+    algorithmic and the stored true acceleration); for ρ∞ = 1 ``x = (q, q̇, ü)`` (3n,
+    restricted to consistent starts a = ü).
+    """
+    M = np.atleast_2d(np.asarray(mass, dtype=float))
+    K = np.atleast_2d(np.asarray(stiffness, dtype=float))
+    n = M.shape[0]
+    B = np.asarray(input_matrix, dtype=float).reshape(n, -1)
+    m = B.shape[1]
+    D = np.zeros((n, n)) if damping is None else np.atleast_2d(np.asarray(damping, dtype=float))
+    C = B.T if output_matrix is None else np.asarray(output_matrix, dtype=float).reshape(m, n)
+    if M.shape != (n, n) or K.shape != (n, n) or D.shape != (n, n):
+        raise ValueError(f"mass, stiffness and damping must be ({n}, {n})")
+    h = require_positive("step", step)
+    if spectral_radius is not None:
+        generalized_alpha_parameters(spectral_radius)
+        spectral_radius = float(spectral_radius)
+    return _zoh_map(M, D, K, B, gain_matrix("kp", kp, m), gain_matrix("kv", kv, m), C, h,
+                    spectral_radius)
+
+
 def zoh_spectral_radius(mass, stiffness, input_matrix, kp, kv, step: float,
                         spectral_radius: float | None = None, damping=None,
                         output_matrix=None) -> float:
@@ -865,21 +907,8 @@ def zoh_spectral_radius(mass, stiffness, input_matrix, kp, kv, step: float,
     float
         The largest |eigenvalue| of the closed-loop step map (< 1: asymptotically stable).
     """
-    M = np.atleast_2d(np.asarray(mass, dtype=float))
-    K = np.atleast_2d(np.asarray(stiffness, dtype=float))
-    n = M.shape[0]
-    B = np.asarray(input_matrix, dtype=float).reshape(n, -1)
-    m = B.shape[1]
-    D = np.zeros((n, n)) if damping is None else np.atleast_2d(np.asarray(damping, dtype=float))
-    C = B.T if output_matrix is None else np.asarray(output_matrix, dtype=float).reshape(m, n)
-    if M.shape != (n, n) or K.shape != (n, n) or D.shape != (n, n):
-        raise ValueError(f"mass, stiffness and damping must be ({n}, {n})")
-    h = require_positive("step", step)
-    if spectral_radius is not None:
-        generalized_alpha_parameters(spectral_radius)
-        spectral_radius = float(spectral_radius)
-    A = _zoh_map(M, D, K, B, gain_matrix("kp", kp, m), gain_matrix("kv", kv, m), C, h,
-                 spectral_radius)
+    A = zoh_step_map(mass, stiffness, input_matrix, kp, kv, step, spectral_radius, damping,
+                     output_matrix)
     return float(np.max(np.abs(np.linalg.eigvals(A))))
 
 

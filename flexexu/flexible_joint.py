@@ -337,12 +337,12 @@ class FlexibleJointModel:
     def read_state(self, mbs, t: float) -> MeasuredState:
         """MeasuredState for :mod:`flexexu.control`: qr = (θm), qf = (θl − θm), end point =
         the link's centre of mass."""
-        th_m, th_l, w_m, w_l = self.joint_state(mbs)
+        th_m, th_l, w_m, w_l = (float(v) for v in self.joint_state(mbs))
         r = self.parameters.com_distance
-        return MeasuredState(
-            t, [th_m], [w_m], [th_l - th_m], [w_l - w_m],
-            end_point=[r * math.sin(th_l), -r * math.cos(th_l)],
-            end_point_rate=[r * math.cos(th_l) * w_l, r * math.sin(th_l) * w_l],
+        s, c = math.sin(th_l), math.cos(th_l)
+        return MeasuredState.from_arrays(
+            t, np.array([th_m]), np.array([w_m]), np.array([th_l - th_m]), np.array([w_l - w_m]),
+            end_point=np.array([r * s, -r * c]), end_point_rate=np.array([r * c * w_l, r * s * w_l]),
         )
 
     def apply_torques(self, mbs, tau) -> None:
@@ -662,8 +662,8 @@ def default_poles(bandwidth: float) -> np.ndarray:
 def _link_reference(reference, t: float) -> np.ndarray:
     """(y, y', y'', y''', y'''') of the link reference at t."""
     if callable(reference):
-        if hasattr(reference, "derivative"):
-            return np.array([float(reference.derivative(t, k)) for k in range(5)])
+        if hasattr(reference, "derivatives"):
+            return np.array(reference.derivatives(t, 5), dtype=float)
         q, qd, qdd = reference(t)
         return np.array([float(q), float(qd), float(qdd), 0.0, 0.0])
     return np.array([float(reference), 0.0, 0.0, 0.0, 0.0])

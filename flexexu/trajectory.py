@@ -131,6 +131,8 @@ class RestToRest:
         """
         if order not in (0, 1, 2, 3, 4):
             raise ValueError(f"order = {order!r} must be 0, 1, 2, 3 or 4")
+        if isinstance(t, (float, int)) and not isinstance(self.start, np.ndarray):
+            return self._scalar(float(t), order)
         t_arr = np.asarray(t, dtype=float)
         if not np.all(np.isfinite(t_arr)):
             raise ValueError(f"t = {t!r} must be finite")
@@ -154,6 +156,42 @@ class RestToRest:
         if np.ndim(out) == 0:
             return float(out)
         return out
+
+    def derivatives(self, t: float, count: int = 3) -> tuple:
+        """(q, q̇, …) up to order ``count − 1`` (1 <= count <= 5) at one time t [s]."""
+        if count not in (1, 2, 3, 4, 5):
+            raise ValueError(f"count = {count!r} must be 1 to 5")
+        if not isinstance(self.start, np.ndarray):
+            t = float(t)
+            if not math.isfinite(t):
+                raise ValueError(f"t = {t!r} must be finite")
+            tau = (t - self.start_time) / self.duration
+            if tau <= 0.0 or tau >= 1.0:
+                return (self.start if tau <= 0.0 else self.end,) + (0.0,) * (count - 1)
+            w = _TWO_PI * tau
+            sw, cw = math.sin(w), math.cos(w)
+            dq = self.end - self.start
+            T = self.duration
+            unit = (tau - sw / _TWO_PI, 1.0 - cw, _TWO_PI * sw, _TWO_PI**2 * cw, -(_TWO_PI**3) * sw)
+            return (self.start + dq * unit[0],) + tuple(dq * unit[k] / T**k for k in range(1, count))
+        return tuple(self.derivative(t, k) for k in range(count))
+
+    def _scalar(self, t: float, order: int) -> float:
+        """Fast path of :meth:`derivative` for a scalar trajectory and a scalar time."""
+        if not math.isfinite(t):
+            raise ValueError(f"t = {t!r} must be finite")
+        tau = (t - self.start_time) / self.duration
+        if tau <= 0.0:
+            return self.start if order == 0 else 0.0
+        if tau >= 1.0:
+            return self.end if order == 0 else 0.0
+        w = _TWO_PI * tau
+        dq = self.end - self.start
+        if order == 0:
+            return self.start + dq * (tau - math.sin(w) / _TWO_PI)
+        unit = (1.0 - math.cos(w), _TWO_PI * math.sin(w), _TWO_PI**2 * math.cos(w),
+                -(_TWO_PI**3) * math.sin(w))[order - 1]
+        return dq * unit / self.duration**order
 
     def position(self, t):
         """q(t) [rad or m]."""
