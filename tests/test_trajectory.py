@@ -31,8 +31,9 @@ def test_derivatives_match_central_differences():
     for order in range(4):
         fd = (traj.derivative(t + d, order) - traj.derivative(t - d, order)) / (2 * d)
         exact = traj.derivative(t, order + 1)
-        # central difference error ≈ d²/6 · |f'''| <= 1e-10·(2π/T)³·|Δ|·(2π/T)^order·... ; the
-        # round-off term eps·|f|/d dominates: 1e-16·1e3/1e-5 ≈ 1e-8 relative to the scale
+        # central difference, d = 1e-5: truncation d²/6·|f^(order+3)| and round-off eps·|f|/d
+        # are both below 1e-8 of max|f^(order+1)| here (T = 0.8 s, 2π/T = 7.9); 1e-7 leaves
+        # a 10× margin
         scale = np.max(np.abs(exact)) + 1.0
         assert np.max(np.abs(fd - exact)) < 1e-7 * scale, order
 
