@@ -43,36 +43,39 @@ from flexexu._checks import (
 from flexexu.beam import BeamProperties, TipBody
 
 __all__ = [
-    "ArmConfiguration",
-    "ThreeRArmParameters",
-    "ArmSolverSettings",
-    "HubHandles",
-    "CableLinkHandles",
+    "MODE_KINDS",
     "Arm3DHandles",
     "Arm3DModel",
-    "LinkTipState",
-    "ArmState",
+    "ArmConfiguration",
     "ArmEnergy",
-    "ArmRun",
-    "CableLinkModes",
-    "TorqueLaw",
-    "build_arm3d",
-    "read_arm_state",
-    "set_joint_torques",
-    "set_joint_locks",
-    "solve_arm_static",
-    "arm_modes",
     "ArmModes",
-    "simulate_arm",
-    "arm_energy",
+    "ArmRun",
+    "ArmSolverSettings",
+    "ArmState",
+    "CableLinkHandles",
+    "CableLinkModes",
+    "HubHandles",
+    "JointCommand",
+    "LinkTipState",
+    "ThreeRArmParameters",
+    "TorqueLaw",
     "arm_angular_momentum",
-    "rigid_frames",
+    "arm_energy",
+    "arm_modes",
+    "build_arm3d",
     "cable_link_modes",
-    "MODE_KINDS",
+    "read_arm_state",
+    "rigid_frames",
+    "set_joint_locks",
+    "set_joint_servos",
+    "set_joint_torques",
+    "simulate_arm",
+    "solve_arm_static",
 ]
 
-TorqueLaw = Callable[[float, "ArmState"], Sequence[float]]
-"""A torque law ``law(t, state) -> (τ1, τ2, τ3)`` [N m], called at the start of each step."""
+TorqueLaw = Callable[[float, "ArmState"], "Sequence[float] | JointCommand"]
+"""A torque law ``law(t, state) -> (τ1, τ2, τ3)`` [N m] or :class:`JointCommand`, called at
+the start of each step."""
 
 MODE_KINDS = ("bending_y", "bending_z", "axial", "torsion")
 """Eigenvector classes of :func:`cable_link_modes` (see there)."""
@@ -95,12 +98,6 @@ _EZ = np.array([0.0, 0.0, 1.0])
 _EX = np.array([1.0, 0.0, 0.0])
 _ROT_JOINT2_IN_HUB1 = _rot_x(0.5 * math.pi)
 """Frame of hub 2 at θ2 = 0 in hub 1's frame (D-H α1 = +π/2)."""
-
-
-def _cross(a, b) -> np.ndarray:
-    """3-vector cross product (np.cross is ~20× slower on single vectors)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
 
 
 def _triple(name: str, value, check) -> tuple[float, float, float]:
@@ -421,6 +418,9 @@ class Arm3DHandles:
     locks : tuple of 3 (int or None)
         Joint-lock constraints (ObjectJointGeneric, rotation about the joint axis only) of
         the joints built locked, else None.
+    servos : tuple of 3 (int or None)
+        Implicit joint servos (ObjectConnectorCoordinateSpringDamper on the relative joint
+        angle) if built with ``joint_servos=True``.
     """
 
     hubs: tuple[HubHandles, HubHandles, HubHandles]
@@ -434,6 +434,7 @@ class Arm3DHandles:
     gravity_loads: tuple[int, ...]
     joint_zero_rotations: tuple[np.ndarray, np.ndarray, np.ndarray]
     locks: tuple = (None, None, None)
+    servos: tuple = (None, None, None)
 
 
 @dataclass
@@ -455,6 +456,8 @@ class Arm3DModel:
     parameters: ThreeRArmParameters
     configuration: ArmConfiguration
     torques: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    servo_gains: dict = field(default_factory=lambda: {"stiffness": np.zeros(3),
+                                                        "damping": np.zeros(3)})
     _layout: dict = field(default_factory=dict, repr=False)
 
 
@@ -632,7 +635,7 @@ def _ep_t(omega_global: np.ndarray, ep: np.ndarray) -> np.ndarray:
 
 
 def _add_rigid_body(mbs, position, rotation, velocity, omega, mass, inertia, com) -> HubHandles:
-    exu, eii = _exu()
+    _, eii = _exu()
     ep = _ep(rotation)
     node = mbs.AddNode(
         eii.NodeRigidBodyEP(
@@ -750,6 +753,7 @@ def build_arm3d(
     parameters: ThreeRArmParameters | None = None,
     configuration: ArmConfiguration | None = None,
     locked_joints: bool | Sequence[bool] = False,
+    joint_servos: bool = False,
 ) -> Arm3DModel:
     """Build and assemble the Exudyn model of the 3R arm.
 
@@ -764,6 +768,14 @@ def build_arm3d(
         about the joint axis, on top of the revolute joint; handles in
         :attr:`Arm3DHandles.locks`, switchable with ``activeConnector``). For static
         deflections and eigen-analysis at a fixed pose. Locked joints need zero joint rates.
+    joint_servos : bool
+        Add an implicit PD servo per joint: an ``ObjectConnectorCoordinateSpringDamper`` on
+        the relative joint rotation (``MarkerBodiesRelativeRotationCoordinate``), giving
+        τ_servo = k (θ_set − θ) − d θ̇ inside Newton's iterations (gains zero until
+        :func:`set_joint_servos`). Use it for stiff derivative feedback: a torque computed in
+        PreStep is explicit (zero-order hold) and derivative gains above ≈ 2·J_eff/h
+        destabilise it; at joint 3, J_eff is the rotary inertia of link 2's last element
+        (≈ 2e-4 kg m² with 4 elements), i.e. d ≲ 0.4 N m s at h = 1e-3 s.
 
     Returns
     -------
@@ -849,6 +861,18 @@ def build_arm3d(
     nodes3, els3, ref3 = _add_cable(mbs, p.link3, n, p3, a3, v3, w3)
     vnode3, clamp3 = _clamp_slope_node(mbs, hub3, [0, 0, 0], nodes3[0], p3, a, _EX, a3, v3, w3)
 
+    servos = [None, None, None]
+    if joint_servos:
+        g_node = mbs.AddNode(eii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
+        m_zero = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=g_node, coordinate=0))
+        axes = ((ground, _EZ), (hub1.body, _ROT_JOINT2_IN_HUB1[:, 2]), (tip_frame.body, _EZ))
+        for j, ((parent, axis), child) in enumerate(zip(axes, (hub1, hub2, hub3))):
+            m_rel = mbs.AddMarker(eii.MarkerBodiesRelativeRotationCoordinate(
+                bodyNumbers=[parent, child.body], axis0=list(axis)))
+            servos[j] = mbs.AddObject(eii.ObjectConnectorCoordinateSpringDamper(
+                markerNumbers=[m_zero, m_rel], stiffness=0.0, damping=0.0,
+                offset=float(c.joint_angles[j])))
+
     payload = None
     if p.payload_mass > 0.0:
         payload = mbs.AddObject(eii.ObjectMassPoint(mass=p.payload_mass, nodeNumber=nodes3[-1]))
@@ -891,6 +915,7 @@ def build_arm3d(
         gravity_loads=tuple(gravity_loads),
         joint_zero_rotations=(np.eye(3), _ROT_JOINT2_IN_HUB1.copy(), np.eye(3)),
         locks=tuple(locks),
+        servos=tuple(servos),
     )
     ref = np.asarray(mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Reference))
     layout = {
@@ -1077,6 +1102,65 @@ def set_joint_torques(model: Arm3DModel, torques: Sequence[float]) -> None:
     model.torques = tau.copy()
 
 
+@dataclass(frozen=True)
+class JointCommand:
+    """What a torque law may return instead of a plain torque triple.
+
+    Attributes
+    ----------
+    torque : sequence of 3 float
+        Explicit joint torques [N m], held over the step (zero-order hold).
+    servo_angles : sequence of 3 float or None
+        Set points θ_set [rad] of the implicit servos (needs ``joint_servos=True``).
+    servo_rates : sequence of 3 float or None
+        Desired joint rates [rad/s]: adds d·θ̇_set to the explicit torque, so the servo
+        acts as k (θ_set − θ) + d (θ̇_set − θ̇).
+    """
+
+    torque: Sequence[float] = (0.0, 0.0, 0.0)
+    servo_angles: Sequence[float] | None = None
+    servo_rates: Sequence[float] | None = None
+
+
+def set_joint_servos(
+    model: Arm3DModel,
+    angles: Sequence[float] | None = None,
+    stiffness: Sequence[float] | None = None,
+    damping: Sequence[float] | None = None,
+) -> None:
+    """Set the implicit joint servos' set points and/or gains.
+
+    Parameters
+    ----------
+    model : Arm3DModel
+        Built with ``joint_servos=True``.
+    angles : 3 floats, optional
+        Set points θ_set [rad].
+    stiffness : 3 floats, optional
+        k [N m/rad], >= 0.
+    damping : 3 floats, optional
+        d [N m s/rad], >= 0.
+    """
+    servos = model.handles.servos
+    if any(sv is None for sv in servos):
+        raise ValueError("set_joint_servos needs a model built with joint_servos=True")
+    mbs = model.mbs
+    gains_changed = False
+    for name, values, check in (("stiffness", stiffness, require_nonnegative),
+                                ("damping", damping, require_nonnegative),
+                                ("offset", angles, require_finite)):
+        if values is None:
+            continue
+        vals = _triple(name if name != "offset" else "angles", values, check)
+        for sv, v in zip(servos, vals):
+            mbs.SetObjectParameter(sv, name, v)
+        if name != "offset":
+            model.servo_gains[name] = np.array(vals)
+            gains_changed = True
+    if gains_changed:
+        mbs.solverSignalJacobianUpdate = True
+
+
 def set_joint_locks(model: Arm3DModel, active: bool | Sequence[bool]) -> None:
     """Switch the locks of joints built with ``locked_joints`` on or off.
 
@@ -1244,13 +1328,13 @@ def arm_energy(model: Arm3DModel, configuration: str = "current") -> ArmEnergy:
 def _simulation_settings(solver: ArmSolverSettings, duration: float):
     exu, _ = _exu()
     s = exu.SimulationSettings()
-    s.solutionSettings.writeSolutionToFile = False
-    s.solutionSettings.sensorsWritePeriod = 1.0e9
-    s.displayStatistics = False
-    s.displayComputationTime = False
+    s.solution.file.write = False
+    s.solution.sensors.writePeriod = 1.0e9
+    s.show.statistics = False
+    s.show.computationTime = False
     s.timeIntegration.verboseMode = 0
     s.timeIntegration.endTime = float(duration)
-    s.timeIntegration.numberOfSteps = max(1, int(round(duration / solver.step_size)))
+    s.timeIntegration.numberOfSteps = max(1, round(duration / solver.step_size))
     s.timeIntegration.generalizedAlpha.spectralRadius = solver.spectral_radius
     s.timeIntegration.newton.relativeTolerance = solver.relative_tolerance
     s.timeIntegration.newton.absoluteTolerance = solver.absolute_tolerance
@@ -1276,10 +1360,12 @@ def simulate_arm(
     duration : float
         Simulated time [s], > 0.
     torque_law : callable, optional
-        ``law(t, state) -> (τ1, τ2, τ3)`` [N m]. It is called from a PreStep user function at
-        the start of every step with the state at that instant, and the torque is then held
-        constant over the step (zero-order hold, one step of delay at most h). None: the
-        torques set by :func:`set_joint_torques` stay (zero by default).
+        ``law(t, state) -> (τ1, τ2, τ3)`` [N m] or a :class:`JointCommand`. It is called
+        from a PreStep user function at the start of every step with the state at that
+        instant, and the torque is then held constant over the step (zero-order hold).
+        Explicit derivative feedback is limited to gains ≲ 2·J_eff/h (see
+        :func:`build_arm3d`, ``joint_servos``); the implicit servo has no such limit. None:
+        the torques set by :func:`set_joint_torques` stay (zero by default).
     solver : ArmSolverSettings, optional
     record_every : int
         Record every k-th step start (>= 1); the final state is always recorded.
@@ -1312,7 +1398,16 @@ def simulate_arm(
         if not (np.all(np.isfinite(state.joint_angles)) and np.all(np.isfinite(state.tip_position))):
             raise RuntimeError(f"arm state is not finite at t = {t:.6g} s")
         if torque_law is not None:
-            set_joint_torques(model, torque_law(t, state))
+            command = torque_law(t, state)
+            if isinstance(command, JointCommand):
+                tau = np.asarray(command.torque, dtype=float)
+                if command.servo_angles is not None:
+                    set_joint_servos(model, angles=command.servo_angles)
+                if command.servo_rates is not None:
+                    tau = tau + model.servo_gains["damping"] * np.asarray(command.servo_rates)
+                set_joint_torques(model, tau)
+            else:
+                set_joint_torques(model, command)
         if counter["steps"] % record_every == 0:
             record(state)
         counter["steps"] += 1
@@ -1494,7 +1589,7 @@ def cable_link_modes(
         raise ValueError(f"tip = {tip!r} must be a TipBody")
     a = require_positive("clamp_lever", clamp_lever)
     exu, eii = _exu()
-    sc, mbs = _quiet_system()
+    _sc, mbs = _quiet_system()  # the container must stay alive while mbs is used
     ground = mbs.AddObject(eii.ObjectGround())
     eye = np.eye(3)
     zero = np.zeros(3)
