@@ -69,9 +69,16 @@ the trapezoidal rule still averages in act like half a step of extra delay, whic
 proportional gain now lowers the limit (exact ZOH: it does not).
 Numerical damping (ρ∞ < 1) filters the highest frequency and so raises the limit a little,
 but a safe rule for every ρ∞ is ``Kv h / J < 2``. For a flexible plant the same question is
-answered by :func:`zoh_spectral_radius` with the plant's mass, stiffness and input matrices.
-A controller ``period`` P > h (torque held over several steps) replaces h by P in the
-exact-ZOH rule.
+answered by :func:`zoh_spectral_radius` with the plant's mass, stiffness and input matrices
+(for the flexible joint with PD on the motor the rigid rule with Kp + Ks in place of Kp
+gives the limit to 1e-6, see the tests).
+
+*Controller period* P = k·h > h (torque held over k steps, ``attach_controller(period=P)``):
+exact ZOH gives ``Kv < 2 J / P``. On Exudyn's trapezoidal plant (ρ∞ = 1) the first step of
+every hold still averages in the old torque's acceleration, and the limit becomes
+``Kv < 2 J / (P − h)`` for k >= 2 and small Kp (computed by :func:`zoh_pd_critical_kv`
+with ``hold_steps``: 2.0000 (P − h)/J·Kv* for k = 2 … 20); k = 1 is the case above
+(``2 J / h``).
 """
 
 from __future__ import annotations
@@ -83,7 +90,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from flexexu._checks import require_nonnegative, require_positive
+from flexexu._checks import require_int_at_least, require_nonnegative, require_positive
 
 __all__ = [
     "MeasuredState",
@@ -806,39 +813,46 @@ def generalized_alpha_parameters(spectral_radius: float) -> tuple[float, float, 
     return am, af, gamma, beta
 
 
-def _zoh_map(M, D, K, B, Kp, Kv, C, h, rho):
+def _zoh_map(M, D, K, B, Kp, Kv, C, h, rho, hold_steps=1):
+    """Closed-loop map over one controller period (hold_steps integrator steps of h)."""
     n = M.shape[0]
+    m = B.shape[1]
     Minv = np.linalg.inv(M)
-    Fq = -B @ Kp @ C  # τ = −Kp C q − Kv C q̇ mapped to forces
-    Fv = -B @ Kv @ C
+    L = -np.hstack([Kp @ C, Kv @ C])  # τ = L (q, q̇)
     if rho is None:
         from scipy.linalg import expm
 
         A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ D]])
-        Bc = np.vstack([np.zeros((n, B.shape[1])), Minv @ B])
-        m = B.shape[1]
+        Bc = np.vstack([np.zeros((n, m)), Minv @ B])
+        P = h * hold_steps
         aug = np.zeros((2 * n + m, 2 * n + m))
-        aug[: 2 * n, : 2 * n] = A * h
-        aug[: 2 * n, 2 * n :] = Bc * h
+        aug[: 2 * n, : 2 * n] = A * P
+        aug[: 2 * n, 2 * n :] = Bc * P
         E = expm(aug)
-        Phi, Gam = E[: 2 * n, : 2 * n], E[: 2 * n, 2 * n :]
-        return Phi - Gam @ np.hstack([Kp @ C, Kv @ C])
+        return E[: 2 * n, : 2 * n] + E[: 2 * n, 2 * n :] @ L
     am, af, g, be = generalized_alpha_parameters(rho)
-    # unknown a1:  [(1−am) I + (1−af) M⁻¹(h²β K + hγ D)] a1 = (1−af) M⁻¹(Fq q + Fv v − K q̂ − D v̂)
-    #                                                        + af ü − am a
-    lhs = (1.0 - am) * np.eye(n) + (1.0 - af) * Minv @ (h * h * be * K + h * g * D)
-    lhs_inv = np.linalg.inv(lhs)
+    # One step with a held torque τ, state x = (q, v, a, ü), q̂ = q + h v + h²(½−β) a,
+    # v̂ = v + h(1−γ) a, unknown a1 from
+    # [(1−αm) I + (1−αf) M⁻¹(h²β K + hγ D)] a1 = (1−αf) M⁻¹(B τ − K q̂ − D v̂) + αf ü − αm a.
+    lhs_inv = np.linalg.inv((1.0 - am) * np.eye(n) + (1.0 - af) * Minv @ (h * h * be * K + h * g * D))
     I, Z = np.eye(n), np.zeros((n, n))
-    # state x = (q, v, a, ü); q̂ = q + h v + h²(½−β) a,  v̂ = v + h(1−γ) a
     qhat = np.hstack([I, h * I, h * h * (0.5 - be) * I, Z])
     vhat = np.hstack([Z, I, h * (1.0 - g) * I, Z])
-    tau_part = np.hstack([Fq, Fv, Z, Z])
-    rhs = (1.0 - af) * Minv @ (tau_part - K @ qhat - D @ vhat) + np.hstack([Z, Z, -am * I, af * I])
-    a1 = lhs_inv @ rhs
-    q1 = qhat + h * h * be * a1
-    v1 = vhat + h * g * a1
-    u1 = Minv @ (tau_part - K @ q1 - D @ v1)
-    T = np.vstack([q1, v1, a1, u1])
+    a1x = lhs_inv @ ((1.0 - af) * Minv @ (-K @ qhat - D @ vhat) + np.hstack([Z, Z, -am * I, af * I]))
+    a1t = lhs_inv @ ((1.0 - af) * Minv @ B)
+    q1x, q1t = qhat + h * h * be * a1x, h * h * be * a1t
+    v1x, v1t = vhat + h * g * a1x, h * g * a1t
+    u1x = Minv @ (-K @ q1x - D @ v1x)
+    u1t = Minv @ (B - K @ q1t - D @ v1t)
+    Ax = np.vstack([q1x, v1x, a1x, u1x])
+    At = np.vstack([q1t, v1t, a1t, u1t])
+    # hold: x_k = Ax^k x + Σ_j Ax^j At τ with τ = L (q, v) sampled at the period start
+    Lx = np.hstack([L, np.zeros((m, 2 * n))])
+    power, acc = np.eye(4 * n), np.zeros((4 * n, m))
+    for _ in range(hold_steps):
+        acc = Ax @ acc + At
+        power = Ax @ power
+    T = power + acc @ Lx
     if rho == 1.0:
         # αm = αf: a − ü is a decoupled, undamped (eigenvalue −1) integrator mode that a
         # consistent start (a = ü) never excites; restrict the map to a = ü.
@@ -851,10 +865,11 @@ def _zoh_map(M, D, K, B, Kp, Kv, C, h, rho):
 
 def zoh_step_map(mass, stiffness, input_matrix, kp, kv, step: float,
                  spectral_radius: float | None = None, damping=None,
-                 output_matrix=None) -> np.ndarray:
+                 output_matrix=None, hold_steps: int = 1) -> np.ndarray:
     """One-step map of a linear plant under a sampled PD law held over each step.
 
-    Arguments as :func:`zoh_spectral_radius`. Returns the matrix A with ``x_{k+1} = A x_k``:
+    Arguments as :func:`zoh_spectral_radius`. Returns the matrix A with ``x_{k+1} = A x_k``
+    (k counts controller periods of ``hold_steps`` integrator steps):
     for exact ZOH ``x = (q, q̇)`` (2n); for generalized-α ``x = (q, q̇, a, ü)`` (4n: the
     algorithmic and the stored true acceleration); for ρ∞ = 1 ``x = (q, q̇, ü)`` (3n,
     restricted to consistent starts a = ü).
@@ -872,13 +887,14 @@ def zoh_step_map(mass, stiffness, input_matrix, kp, kv, step: float,
     if spectral_radius is not None:
         generalized_alpha_parameters(spectral_radius)
         spectral_radius = float(spectral_radius)
+    hold = require_int_at_least("hold_steps", hold_steps, 1)
     return _zoh_map(M, D, K, B, gain_matrix("kp", kp, m), gain_matrix("kv", kv, m), C, h,
-                    spectral_radius)
+                    spectral_radius, hold)
 
 
 def zoh_spectral_radius(mass, stiffness, input_matrix, kp, kv, step: float,
                         spectral_radius: float | None = None, damping=None,
-                        output_matrix=None) -> float:
+                        output_matrix=None, hold_steps: int = 1) -> float:
     """Spectral radius of a linear plant under a sampled PD law held over each step.
 
     Plant ``M q̈ + D q̇ + K q = B τ``; law ``τ_k = −Kp y_k − Kv ẏ_k`` with ``y = C q``
@@ -901,6 +917,9 @@ def zoh_spectral_radius(mass, stiffness, input_matrix, kp, kv, step: float,
         D (default 0).
     output_matrix : (m, n) array_like, optional
         C (default Bᵀ).
+    hold_steps : int
+        Integrator steps per controller period (``attach_controller(period=hold_steps·h)``);
+        default 1.
 
     Returns
     -------
@@ -908,12 +927,13 @@ def zoh_spectral_radius(mass, stiffness, input_matrix, kp, kv, step: float,
         The largest |eigenvalue| of the closed-loop step map (< 1: asymptotically stable).
     """
     A = zoh_step_map(mass, stiffness, input_matrix, kp, kv, step, spectral_radius, damping,
-                     output_matrix)
+                     output_matrix, hold_steps)
     return float(np.max(np.abs(np.linalg.eigvals(A))))
 
 
 def zoh_pd_critical_kv(inertia: float, step: float, kp: float = 0.0,
-                       spectral_radius: float | None = None, tolerance: float = 1e-10) -> float:
+                       spectral_radius: float | None = None, tolerance: float = 1e-10,
+                       hold_steps: int = 1) -> float:
     """Largest stable derivative gain of PD + ZOH on a rigid inertia J (module docstring).
 
     Parameters
@@ -929,6 +949,8 @@ def zoh_pd_critical_kv(inertia: float, step: float, kp: float = 0.0,
         (found by bisection of :func:`zoh_spectral_radius` on ``b = Kv h / J``).
     tolerance : float
         Relative bisection tolerance.
+    hold_steps : int
+        Integrator steps per controller period P = hold_steps·h (exact ZOH: ``2 J / P``).
 
     Returns
     -------
@@ -938,16 +960,17 @@ def zoh_pd_critical_kv(inertia: float, step: float, kp: float = 0.0,
     J = require_positive("inertia", inertia)
     h = require_positive("step", step)
     kp = require_nonnegative("kp", kp)
-    a = kp * h * h / J
+    hold = require_int_at_least("hold_steps", hold_steps, 1)
+    a = kp * (h * hold) ** 2 / J
     if a >= 4.0:
         raise ValueError(f"kp = {kp!r}: Kp h²/J = {a:.3g} >= 4, no derivative gain stabilises "
                          "the sampled loop")
     if spectral_radius is None:
-        return 2.0 * J / h
+        return 2.0 * J / (h * hold)
 
     def stable(b: float) -> bool:
         return zoh_spectral_radius([[J]], [[0.0]], [[1.0]], kp, b * J / h, h,
-                                   spectral_radius) < 1.0 + 1e-12
+                                   spectral_radius, hold_steps=hold) < 1.0 + 1e-12
 
     grid = np.geomspace(1e-3, 1e3, 241)
     ok = [b for b in grid if stable(b)]
