@@ -27,6 +27,7 @@ source's model with two bending directions only); joint 3 sits on that tip frame
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -1361,8 +1362,8 @@ def simulate_arm(
         Simulated time [s], > 0.
     torque_law : callable, optional
         ``law(t, state) -> (τ1, τ2, τ3)`` [N m] or a :class:`JointCommand`. It is called
-        from a PreStep user function at the start of every step with the state at that
-        instant, and the torque is then held constant over the step (zero-order hold).
+        from a PreStep user function at the start of every step with that step's start time
+        and state, and the torque is then held constant over the step (zero-order hold).
         Explicit derivative feedback is limited to gains ≲ 2·J_eff/h (see
         :func:`build_arm3d`, ``joint_servos``); the implicit servo has no such limit. None:
         the torques set by :func:`set_joint_torques` stay (zero by default).
@@ -1393,8 +1394,14 @@ def simulate_arm(
         e = arm_energy(model) if record_energy else None
         rows.append((state, model.torques.copy(), e))
 
-    def pre_step(mbs_, t):
-        state = read_arm_state(model, "current")
+    sd = mbs.systemData
+    start_cfg = exu.ConfigurationType.StartOfStep
+
+    def pre_step(mbs_, t_end):
+        # Exudyn calls PreStep with the coming step's end time while the coordinates are
+        # still those at its start: stamp the state (and call the law) with the start time
+        t = sd.GetTime(start_cfg)
+        state = dataclasses.replace(read_arm_state(model, "current"), time=t)
         if not (np.all(np.isfinite(state.joint_angles)) and np.all(np.isfinite(state.tip_position))):
             raise RuntimeError(f"arm state is not finite at t = {t:.6g} s")
         if torque_law is not None:

@@ -216,6 +216,42 @@ def test_initial_state_and_reader_against_exudyn_outputs():
     assert np.max(np.abs(s.flexible_coordinates)) > 1e-6  # the links did deform
 
 
+def test_rates_are_time_derivatives():
+    # exactness of the rate formulas: central differences of the tip-state map along a
+    # smooth synthetic motion (rotating, translating hub; moving tip node), step 1e-6 → the
+    # difference error is ~1e-10
+    from scipy.spatial.transform import Rotation
+
+    from flexexu.arm3d import _link_tip_state
+
+    rng = np.random.default_rng(1)
+    w0, ph0, vh, r0, rt, st = (rng.normal(size=3) for _ in range(6))
+    s0 = np.array([1.0, 0.05, -0.03])
+    a0 = Rotation.from_rotvec(rng.normal(size=3)).as_matrix()
+
+    def state(t):
+        a = Rotation.from_rotvec(w0 * t).as_matrix() @ a0
+        hub = (list(ph0 + vh * t), list(vh), a.tolist(), list(w0))
+        return _link_tip_state(ARM_LINK, hub, list(np.r_[r0 + rt * t, s0 + st * t]),
+                               list(np.r_[rt, st]))
+
+    eps = 1e-6
+    lo, mid, hi = state(-eps), state(0.0), state(eps)
+    for name in ("deflection", "slope", "rotation"):
+        fd = (getattr(hi, name) - getattr(lo, name)) / (2 * eps)
+        np.testing.assert_allclose(getattr(mid, name + "_rate"), fd, rtol=1e-7, atol=1e-9)
+    # in a simulation, recorded rates agree with central differences of the recorded
+    # angles and tip path (both at step starts): generalized-α velocities differ from
+    # differenced positions by O(h) in the unresolved modes; measured ≤ 0.55 % at h = 1e-3
+    model = build_arm3d(ThreeRArmParameters(), ArmConfiguration(joint_rates=(1.0, -0.8, 1.5)))
+    run = simulate_arm(model, 0.1)
+    t = run.time
+    np.testing.assert_allclose(np.diff(t), 1e-3, rtol=1e-9)  # stamped with step start times
+    for x, xd in ((run.joint_angles, run.joint_rates), (run.tip_position, run.tip_velocity)):
+        fd = (x[2:] - x[:-2]) / (t[2:] - t[:-2])[:, None]
+        assert np.max(np.abs(fd - xd[1:-1])) < 1e-2 * np.max(np.abs(xd))
+
+
 def test_clamps_are_exact_during_motion():
     cfg = ArmConfiguration(joint_rates=(1.0, -0.8, 1.5))
     model = build_arm3d(ThreeRArmParameters(gravity=G), cfg)
