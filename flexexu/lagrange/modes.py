@@ -62,7 +62,8 @@ def mechanism_modes(
         ``method`` = the model's method ("lagrange-amm", "lagrange-fem", ...), ascending
         ω [rad/s] of the non-rigid modes. ``info``: "joints" (the held mask), "configuration",
         "rigid_body_modes" (free-joint modes with ω ≈ 0 that were dropped), "coordinates",
-        "gravity", "unstable_modes" (count of negative eigenvalues, with gravity).
+        "gravity", "unstable_modes" (count of negative eigenvalues, possible with gravity; they
+        are not in ``omega_rad_s``) and their "unstable_growth_rates" √(−λ) [1/s].
     """
     n, nr = model.n, model.nr
     if q is None:
@@ -92,9 +93,8 @@ def mechanism_modes(
     lam = scipy.linalg.eigh(Ks, Ms, eigvals_only=True)
     scale = max(np.abs(lam).max(), 1e-300)
     rigid = np.abs(lam) <= 1e-10 * scale
-    unstable = int(np.sum(lam < 0) - np.sum(rigid & (lam < 0)))
-    omega = np.sqrt(np.clip(lam[~rigid], 0.0, None))
-    omega.sort()
+    negative = (lam < 0) & ~rigid
+    omega = np.sort(np.sqrt(lam[(lam > 0) & ~rigid]))
     if count is not None:
         count = require_int_at_least("count", count, 1)
         omega = omega[:count]
@@ -104,7 +104,8 @@ def mechanism_modes(
         "rigid_body_modes": int(np.sum(rigid)),
         "coordinates": int(Ms.shape[0]),
         "gravity": bool(gravity),
-        "unstable_modes": unstable,
+        "unstable_modes": int(np.sum(negative)),
+        "unstable_growth_rates": [float(x) for x in np.sort(np.sqrt(-lam[negative]))],
     }
     elements = None
     counts = [lnk.count for lnk in model.spec.links if hasattr(lnk, "count")]
