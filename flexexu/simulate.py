@@ -479,19 +479,31 @@ def simulate(
     counters = {"segments": 0, "rejected_landing_steps": 0}
 
     if controller is not None:
-        def pre_step(mbs_, t):
-            q, v = model.current_state()
+        sos = exu.ConfigurationType.StartOfStep
+        last_call = [None]
+
+        def apply_controller(t_state: float, configuration) -> None:
+            if last_call[0] == t_state:  # already applied for this state (segment start)
+                return
+            last_call[0] = t_state
+            q, v = model.current_state(configuration)
             th = model.joint_angles(q)
             w = model.joint_rates(v)
-            tau = np.asarray(controller(t, ChainState(t, th, w, q, v, model)), dtype=float)
+            tau = np.asarray(controller(t_state, ChainState(t_state, th, w, q, v, model)),
+                             dtype=float)
             if tau.shape != (chain.n_links,):
                 raise ValueError(f"controller returned torques of shape {tau.shape}; "
                                  f"need ({chain.n_links},)")
             for jh, tj in zip(model.joints, tau):
-                mbs_.SetLoadParameter(jh.control_loads[0], "load", float(tj))
+                mbs.SetLoadParameter(jh.control_loads[0], "load", float(tj))
                 if len(jh.control_loads) > 1:
-                    mbs_.SetLoadParameter(jh.control_loads[1], "load", -float(tj))
+                    mbs.SetLoadParameter(jh.control_loads[1], "load", -float(tj))
+
+        def pre_step(mbs_, t):
+            # Exudyn passes the end time of the step; the state is the start-of-step one
+            apply_controller(sd.GetTime(sos), exu.ConfigurationType.Current)
             return True
+
         mbs.SetPreStepUserFunction(pre_step)
 
     while True:
@@ -505,6 +517,9 @@ def simulate(
             mbs.SetPostStepUserFunction(0)
         ss = _settings(h, t0, end_time, spectral_radius, absolute_tolerance,
                        relative_tolerance, output_interval)
+        if controller is not None:
+            # torques of the initial state must be in place for the initial accelerations
+            apply_controller(t0, exu.ConfigurationType.Initial)
         try:
             ok = solver.SolveSystem(mbs, ss)
         except Exception as exc:  # Exudyn raises on user-function errors
