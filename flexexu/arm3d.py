@@ -12,8 +12,13 @@ This module is the only place that talks to Exudyn for the 3D arm. Its layers:
   :func:`arm_energy` and angular momentum :func:`arm_angular_momentum`;
 * actuation :func:`set_joint_torques` and the runner :func:`simulate_arm`, which calls a
   torque law once per time step from a PreStep user function and holds the torque constant
-  over the step (zero-order hold) → :class:`ArmRun`;
-* the single-link eigen-analysis :func:`cable_link_modes` → :class:`CableLinkModes`.
+  over the step (zero-order hold) → :class:`ArmRun`; optional implicit joint servos
+  (:func:`set_joint_servos`, :class:`JointCommand`) for derivative gains that the explicit
+  hold cannot take; joint locks (:func:`set_joint_locks`) and the static equilibrium
+  :func:`solve_arm_static`;
+* eigen-analysis: one link on a held or free hub :func:`cable_link_modes` →
+  :class:`CableLinkModes`, and the whole arm with locked joints :func:`arm_modes` →
+  :class:`ArmModes`.
 
 How a link is clamped (no Python in the time loop): an ``ObjectANCFCable`` node has a
 position r and a slope r′ but no orientation. Its root is tied to the hub by a spherical
@@ -1401,6 +1406,10 @@ def simulate_arm(
         # Exudyn calls PreStep with the coming step's end time while the coordinates are
         # still those at its start: stamp the state (and call the law) with the start time
         t = sd.GetTime(start_cfg)
+        want_record = counter["steps"] % record_every == 0
+        if torque_law is None and not want_record:
+            counter["steps"] += 1
+            return True
         state = dataclasses.replace(read_arm_state(model, "current"), time=t)
         if not (np.all(np.isfinite(state.joint_angles)) and np.all(np.isfinite(state.tip_position))):
             raise RuntimeError(f"arm state is not finite at t = {t:.6g} s")
@@ -1415,7 +1424,7 @@ def simulate_arm(
                 set_joint_torques(model, tau)
             else:
                 set_joint_torques(model, command)
-        if counter["steps"] % record_every == 0:
+        if want_record:
             record(state)
         counter["steps"] += 1
         return True

@@ -395,10 +395,11 @@ def test_constant_gravity_torques_hold_the_arm_and_pd_prestep_runs():
     assert np.all(drift < 0.1 * fall)  # measured ≈ 2.5 % and 4.5 % of the fall
     assert np.max(np.abs(held.joint_angles[:, 0] - q0[0])) < 1e-6  # no torque about z
     # PD + gravity feed-forward, evaluated in PreStep and held over each step (ZOH). The
-    # explicit derivative gain must stay below ≈ 2 J_eff/h (joint 3 reacts on link 2's last
-    # element, J_eff ≈ 2e-4 kg m²): d = 0.2 N m s here
-    kp = np.array([400.0, 400.0, 400.0])
-    kd = np.array([20.0, 20.0, 0.2])
+    # explicit gains at joint 3 must stay small: it reacts on link 2's last element,
+    # J_eff ≈ 2e-4 kg m², and a held torque needs d < ≈ 2 J_eff/h, k < ≈ 4 J_eff/h²
+    # (k = 400 was marginal: it diverged after ~1 s). Joints 1, 2 drive heavy hubs.
+    kp = np.array([400.0, 400.0, 50.0])
+    kd = np.array([20.0, 20.0, 0.1])
 
     def law(t, s):
         return tau_g + kp * (q0 - s.joint_angles) - kd * s.joint_rates
