@@ -454,6 +454,10 @@ class Arm3DModel:
     handles : Arm3DHandles
     parameters : ThreeRArmParameters
     configuration : ArmConfiguration
+    torques : numpy.ndarray
+        Joint torques [N m] currently applied (the last :func:`set_joint_torques`).
+    servo_gains : dict
+        Current servo ``"stiffness"`` [N m/rad] and ``"damping"`` [N m s/rad] (3 each).
     """
 
     system_container: object
