@@ -574,8 +574,10 @@ def simulate_flexible_joint(
     wall0 = _time.perf_counter()
     try:
         ok = exu.SolveDynamic(model.mbs, settings)
-    except RuntimeError as exc:  # exudyn raises on failed user functions / Newton
-        raise RuntimeError(f"flexible-joint solve failed: {exc}") from exc
+    except (RuntimeError, exu.exudynCPP.ExudynError) as exc:
+        # Exudyn raises ModelError (a ValueError) when a user function fails: that is a failed
+        # solve, not bad input
+        raise RuntimeError(f"flexible-joint solve failed: {str(exc).splitlines()[0]}") from exc
     wall = _time.perf_counter() - wall0
     if hook is not None and hook.failure:
         raise RuntimeError(hook.failure)
