@@ -496,3 +496,21 @@ def test_configuration_and_runner_reject_bad_values():
         solve_arm_static(model)
     with pytest.raises(ValueError, match="duration"):
         simulate_arm(model, 0.0)
+
+
+def test_start_from_static_equilibrium_then_unlock():
+    # lock → static sag → unlock → hold with the rigid gravity torques: the links stay near
+    # their static deflection (the undeformed start swings by ±100 % of it instead) and the
+    # joints move far less than from an undeformed start (5.6e-3 rad at joint 3, see above)
+    params = ThreeRArmParameters()
+    q0 = np.array(ArmConfiguration().joint_angles)
+    model = build_arm3d(params, locked_joints=True)
+    static = solve_arm_static(model)
+    set_joint_locks(model, False)
+    set_joint_torques(model, _rigid_gravity_torques(params, q0))
+    run = simulate_arm(model, 0.3)
+    sag = np.array([lk.deflection for lk in static.links])
+    np.testing.assert_allclose(run.deflection[0], sag, atol=1e-12)
+    # residual: the rigid torques ignore the sag's ≈ 0.3 % change of the gravity moments
+    assert np.max(np.abs(run.deflection - sag)) < 0.05 * np.max(np.abs(sag))
+    assert np.max(np.abs(run.joint_angles - q0)) < 1e-3
