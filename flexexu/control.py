@@ -818,7 +818,7 @@ def _zoh_map(M, D, K, B, Kp, Kv, C, h, rho, hold_steps=1):
     n = M.shape[0]
     m = B.shape[1]
     Minv = np.linalg.inv(M)
-    L = -np.hstack([Kp @ C, Kv @ C])  # τ = L (q, q̇)
+    L = -np.hstack([Kp @ C, Kv @ C])  # τ = L (q, q̇) = −Kp y − Kv ẏ, y = C q
     if rho is None:
         from scipy.linalg import expm
 
@@ -880,16 +880,30 @@ def zoh_step_map(mass, stiffness, input_matrix, kp, kv, step: float,
     B = np.asarray(input_matrix, dtype=float).reshape(n, -1)
     m = B.shape[1]
     D = np.zeros((n, n)) if damping is None else np.atleast_2d(np.asarray(damping, dtype=float))
-    C = B.T if output_matrix is None else np.asarray(output_matrix, dtype=float).reshape(m, n)
+    C = B.T if output_matrix is None else np.atleast_2d(np.asarray(output_matrix, dtype=float))
     if M.shape != (n, n) or K.shape != (n, n) or D.shape != (n, n):
         raise ValueError(f"mass, stiffness and damping must be ({n}, {n})")
+    if C.shape[1] != n:
+        raise ValueError(f"output_matrix has shape {C.shape}; expected (p, {n})")
     h = require_positive("step", step)
     if spectral_radius is not None:
         generalized_alpha_parameters(spectral_radius)
         spectral_radius = float(spectral_radius)
     hold = require_int_at_least("hold_steps", hold_steps, 1)
-    return _zoh_map(M, D, K, B, gain_matrix("kp", kp, m), gain_matrix("kv", kv, m), C, h,
-                    spectral_radius, hold)
+    return _zoh_map(M, D, K, B, _output_gain("kp", kp, m, C.shape[0]),
+                    _output_gain("kv", kv, m, C.shape[0]), C, h, spectral_radius, hold)
+
+
+def _output_gain(name: str, value, m: int, p: int) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim == 2 and arr.shape == (m, p):
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"{name} = {value!r} must be finite")
+        return arr.copy()
+    if m != p:
+        raise ValueError(f"{name} has shape {arr.shape}; with {m} inputs and {p} outputs it must "
+                         f"be ({m}, {p})")
+    return gain_matrix(name, value, m)
 
 
 def zoh_spectral_radius(mass, stiffness, input_matrix, kp, kv, step: float,
@@ -906,8 +920,9 @@ def zoh_spectral_radius(mass, stiffness, input_matrix, kp, kv, step: float,
         M and K of the plant (SI).
     input_matrix : (n, m) array_like
         B.
-    kp, kv : float, (m,) or (m, m)
-        PD gains.
+    kp, kv : float, (m,), (m, m) or (m, p)
+        PD gains on the p outputs (an (m, n) gain with ``output_matrix = I`` is a full
+        state feedback ``τ = −kp q − kv q̇``).
     step : float
         Sampling period = hold time h [s].
     spectral_radius : float or None
@@ -915,7 +930,7 @@ def zoh_spectral_radius(mass, stiffness, input_matrix, kp, kv, step: float,
         generalized-α integrates it with step h (the recurrence in the module docstring).
     damping : (n, n) array_like, optional
         D (default 0).
-    output_matrix : (m, n) array_like, optional
+    output_matrix : (p, n) array_like, optional
         C (default Bᵀ).
     hold_steps : int
         Integrator steps per controller period (``attach_controller(period=hold_steps·h)``);

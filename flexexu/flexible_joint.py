@@ -160,16 +160,18 @@ def controllability_matrix(F, G) -> np.ndarray:
     return np.column_stack(cols)
 
 
-def controllability_determinant(params: FlexibleJointParameters) -> float:
-    """Closed form ``det [G | FG | F²G | F³G] = −Ks² / (Jm⁴ Jl²)`` (SPEC §1).
+def controllability_determinant(params: FlexibleJointParameters, link_angle: float = 0.0) -> float:
+    """Closed-form ``det [G | FG | F²G | F³G]`` of :func:`state_matrices`.
 
-    It holds for every linearisation angle: the gravity term only enters F[3, 1], which
-    never multiplies a nonzero entry of the first three columns' leading terms (checked
-    numerically in the tests). With a damper it holds as well (the damper adds multiples
-    of earlier columns).
+    SPEC §1: ``−Ks² / (Jm⁴ Jl²)`` (undamped, no gravity). Derived symbolically (sympy) for
+    the general pair, with ``kg = m1 g r1 cos θl0`` and the damper cs:
+    ``−(Jl Ks² + cs² kg) / (Jl³ Jm⁴)``, which reduces to the SPEC value when cs = 0 or
+    kg = 0. The pair is controllable whenever this is nonzero (always for cs = 0).
     """
     p = _check_params(params)
-    return -(p.stiffness**2) / (p.motor_inertia**4 * p.link_inertia_pivot**2)
+    kg = p.gravity_moment * math.cos(require_finite("link_angle", link_angle))
+    jl, jm = p.link_inertia_pivot, p.motor_inertia
+    return -(jl * p.stiffness**2 + p.damping**2 * kg) / (jl**3 * jm**4)
 
 
 def natural_frequency(params: FlexibleJointParameters) -> float:
@@ -178,8 +180,8 @@ def natural_frequency(params: FlexibleJointParameters) -> float:
     return math.sqrt(p.stiffness * (1.0 / p.motor_inertia + 1.0 / p.link_inertia_pivot))
 
 
-def linear_free_response(params: FlexibleJointParameters, t, initial=(0.0, 0.0, 0.0, 0.0),
-                         frequency: float | None = None) -> np.ndarray:
+def linear_free_response(params: FlexibleJointParameters, t, initial=(0.0, 0.0, 0.0, 0.0)
+                         ) -> np.ndarray:
     """Closed-form free motion (τ = 0, no gravity, no damping).
 
     The centre of inertia ``(Jm θm + Jl θl)/(Jm + Jl)`` moves uniformly; the twist
@@ -193,9 +195,6 @@ def linear_free_response(params: FlexibleJointParameters, t, initial=(0.0, 0.0, 
         Times [s] (from 0).
     initial : sequence of 4 float
         (θm, θl, θm', θl') at t = 0 [rad, rad/s].
-    frequency : float, optional
-        ω to use [rad/s]; default :func:`natural_frequency` (pass the integrator's discrete
-        frequency to compare with a time-stepping solution phase-exactly).
 
     Returns
     -------
@@ -207,7 +206,7 @@ def linear_free_response(params: FlexibleJointParameters, t, initial=(0.0, 0.0, 
         raise ValueError("linear_free_response needs gravity = 0 and damping = 0 "
                          f"(got gravity = {p.gravity!r}, damping = {p.damping!r})")
     x0 = _state4("initial", initial)
-    w = natural_frequency(p) if frequency is None else require_positive("frequency", frequency)
+    w = natural_frequency(p)
     t = np.atleast_1d(np.asarray(t, dtype=float))
     jm, jl = p.motor_inertia, p.link_inertia_pivot
     js = jm + jl
