@@ -82,8 +82,9 @@ def test_state_matrices_are_the_jacobian_of_the_nonlinear_model():
 
     eps = 1e-6
     J = np.column_stack([(f(x + eps * e) - f(x - eps * e)) / (2 * eps) for e in np.eye(4)])
-    # central differences: error ~ eps²·|f'''| ≈ 1e-12·50 -> 1e-8 bound
-    assert np.allclose(J, F, rtol=0, atol=1e-8)
+    # central differences, eps = 1e-6: round-off 2.2e-16·|f| (≈ 1e3)/eps ≈ 2e-7 dominates
+    # the truncation eps²·c/Jl ≈ 4e-11 -> 1e-6 bound
+    assert np.allclose(J, F, rtol=0, atol=1e-6)
     assert np.allclose((f(x, 1e-3) - f(x, -1e-3)) / 2e-3, G, rtol=0, atol=1e-9)
 
 
