@@ -14,7 +14,7 @@ The conventions (D-H form, frames, coordinate order) are those of
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -42,13 +42,16 @@ def rot_z(angle: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+# Levi-Civita symbol arranged so that (a ⊗ b).reshape(n, 9) @ _EPS_CROSS = a × b row-wise.
+_EPS_CROSS = np.zeros((9, 3))
+for _i, _j, _k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+    _EPS_CROSS[3 * _j + _k, _i] = 1.0
+    _EPS_CROSS[3 * _k + _j, _i] = -1.0
+
+
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (n, 3) arrays (cheaper than numpy.cross for small n)."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
-    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
-    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-    return out
+    """Row-wise cross product of (n, 3) arrays (fewer numpy calls than numpy.cross)."""
+    return (a[:, :, None] * b[:, None, :]).reshape(len(a), 9) @ _EPS_CROSS
 
 
 def _skew(u) -> np.ndarray:
@@ -125,6 +128,9 @@ class _JointStep:
     cos_alpha: float = 1.0
     sin_alpha: float = 0.0
     has_offset: bool = True
+    pos_tuple: tuple = ()
+    rot_tuple: tuple = ()
+    axis_tuple: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -138,6 +144,12 @@ class _TipStep:
     sv: np.ndarray
     tw: np.ndarray | None
     sw: np.ndarray | None
+    tip_v: np.ndarray | None = None  # rows (tv, sv): (deflection, slope) = tip_v @ q_v
+    tip_w: np.ndarray | None = None  # rows (tw, −sw): (deflection, φy) = tip_w @ q_w
+    tv_list: list = field(default_factory=list)
+    sv_list: list = field(default_factory=list)
+    tw_list: list = field(default_factory=list)
+    sw_list: list = field(default_factory=list)
 
 
 class ChainKinematics:
@@ -186,6 +198,9 @@ class ChainKinematics:
                     cos_alpha=math.cos(jnt.alpha),
                     sin_alpha=math.sin(jnt.alpha),
                     has_offset=bool(np.any(pc != 0.0)),
+                    pos_tuple=tuple(float(x) for x in pc),
+                    rot_tuple=tuple(float(x) for x in rc.ravel()),
+                    axis_tuple=tuple(float(x) for x in rc[:, 2]),
                 )
             )
             frame += 1
@@ -207,6 +222,12 @@ class ChainKinematics:
                         sv=bv.tip_slope.copy(),
                         tw=None if bw is None else bw.tip_value.copy(),
                         sw=None if bw is None else bw.tip_slope.copy(),
+                        tip_v=np.vstack([bv.tip_value, bv.tip_slope]),
+                        tip_w=None if bw is None else np.vstack([bw.tip_value, -bw.tip_slope]),
+                        tv_list=bv.tip_value.tolist(),
+                        sv_list=bv.tip_slope.tolist(),
+                        tw_list=[] if bw is None else bw.tip_value.tolist(),
+                        sw_list=[] if bw is None else bw.tip_slope.tolist(),
                     )
                 )
                 frame += 1
@@ -407,48 +428,72 @@ class ChainKinematics:
         return ScrewSet(O, R, Tbar, W, Od, omega, Tbar_d, Wd)
 
     def _pose_loop(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        nf = self.n_frames
-        O = np.zeros((nf, 3))
-        R = np.empty((nf, 3, 3))
-        R[0] = np.eye(3)
+        # Plain Python floats: for 3×3 products this is several times cheaper than numpy
+        # calls on tiny arrays; the arrays are built once at the end.
+        ql = q.tolist()
+        Rs = [(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)]
+        Os = [(0.0, 0.0, 0.0)]
         for st in self.steps:
-            p, c = st.parent, st.child
-            Rp = R[p]
+            a00, a01, a02, a10, a11, a12, a20, a21, a22 = Rs[st.parent]
+            ox, oy, oz = Os[st.parent]
             if isinstance(st, _JointStep):
                 i = st.index
                 if st.revolute:
-                    ang = q[i] + st.offset
+                    ang = ql[i] + st.offset
                     ct, sn = math.cos(ang), math.sin(ang)
                     ca, sa = st.cos_alpha, st.sin_alpha
-                    R[c] = Rp @ np.array(
-                        [[ct, -sn, 0.0], [ca * sn, ca * ct, -sa], [sa * sn, sa * ct, ca]]
-                    )
-                    if st.has_offset:
-                        O[c] = O[p] + Rp @ st.pos_const
-                    else:
-                        O[c] = O[p]
+                    # Rot_x(α) Rot_z(θ)
+                    b00, b01, b02 = ct, -sn, 0.0
+                    b10, b11, b12 = ca * sn, ca * ct, -sa
+                    b20, b21, b22 = sa * sn, sa * ct, ca
+                    px, py, pz = st.pos_tuple
                 else:
-                    R[c] = Rp @ st.rot_const
-                    O[c] = O[p] + Rp @ (st.pos_const + st.axis_local * (q[i] + st.offset))
+                    b00, b01, b02, b10, b11, b12, b20, b21, b22 = st.rot_tuple
+                    dq = ql[i] + st.offset
+                    px, py, pz = st.pos_tuple
+                    ax, ay, az = st.axis_tuple
+                    px, py, pz = px + ax * dq, py + ay * dq, pz + az * dq
             else:
-                qv = q[st.v]
-                dv = float(st.tv @ qv)
-                phz = float(st.sv @ qv)
+                qv = ql[st.v.start : st.v.stop]
+                dv = sum(t * x for t, x in zip(st.tv_list, qv))
+                phz = sum(t * x for t, x in zip(st.sv_list, qv))
                 cz, sz = math.cos(phz), math.sin(phz)
                 if st.w is not None:
-                    qw = q[st.w]
-                    dw = float(st.tw @ qw)
-                    phy = -float(st.sw @ qw)
+                    qw = ql[st.w.start : st.w.stop]
+                    dw = sum(t * x for t, x in zip(st.tw_list, qw))
+                    phy = -sum(t * x for t, x in zip(st.sw_list, qw))
                     cy, sy = math.cos(phy), math.sin(phy)
-                    rx = np.array(
-                        [[cz * cy, -sz, cz * sy], [sz * cy, cz, sz * sy], [-sy, 0.0, cy]]
-                    )
+                    # Rot_z(φz) Rot_y(φy)
+                    b00, b01, b02 = cz * cy, -sz, cz * sy
+                    b10, b11, b12 = sz * cy, cz, sz * sy
+                    b20, b21, b22 = -sy, 0.0, cy
                 else:
                     dw = 0.0
-                    rx = np.array([[cz, -sz, 0.0], [sz, cz, 0.0], [0.0, 0.0, 1.0]])
-                R[c] = Rp @ rx
-                O[c] = O[p] + Rp @ np.array([st.length, dv, dw])
-        return O, R
+                    b00, b01, b02 = cz, -sz, 0.0
+                    b10, b11, b12 = sz, cz, 0.0
+                    b20, b21, b22 = 0.0, 0.0, 1.0
+                px, py, pz = st.length, dv, dw
+            Rs.append(
+                (
+                    a00 * b00 + a01 * b10 + a02 * b20,
+                    a00 * b01 + a01 * b11 + a02 * b21,
+                    a00 * b02 + a01 * b12 + a02 * b22,
+                    a10 * b00 + a11 * b10 + a12 * b20,
+                    a10 * b01 + a11 * b11 + a12 * b21,
+                    a10 * b02 + a11 * b12 + a12 * b22,
+                    a20 * b00 + a21 * b10 + a22 * b20,
+                    a20 * b01 + a21 * b11 + a22 * b21,
+                    a20 * b02 + a21 * b12 + a22 * b22,
+                )
+            )
+            Os.append(
+                (
+                    ox + a00 * px + a01 * py + a02 * pz,
+                    oy + a10 * px + a11 * py + a12 * pz,
+                    oz + a20 * px + a21 * py + a22 * pz,
+                )
+            )
+        return np.array(Os), np.array(Rs).reshape(-1, 3, 3)
 
     def poses(self, q) -> tuple[np.ndarray, np.ndarray]:
         """Origins (n_frames, 3) [m] and rotations (n_frames, 3, 3) of all frames."""

@@ -272,13 +272,59 @@ class ChainModel:
         self._groups = groups
         self._flex_groups = [g for g in groups if g.flex is not None]
         self.n_particles = len(self._sigma)
-        self._mask3 = self.kinematics.ancestry[self._frame_of][:, None, :].copy()
-        self._z0_3 = self._z0[:, None, None].copy()
         self._gravity = np.array(self.spec.gravity)
+        self._prepare_fast_path()
         rotor = np.zeros(self.n)
         for j, jnt in enumerate(self.spec.joints):
             rotor[j] = jnt.hub.rotor_inertia
         self._rotor = rotor
+
+    def _prepare_fast_path(self) -> None:
+        """Index tables that turn the particle Jacobians into a few matrix products.
+
+        Layout: J is stored as (P, 3N) with column ``a·N + k`` = component a of column k.
+        Screw part: ``[z0, ρ] @ [Tbarᵀ; −ε·W]`` (masked by ancestry); the particles' own
+        beam deflection: ``Coef @ A_own`` with A_own scattered from frame axes.
+        """
+        n, P = self.n, self.n_particles
+        mask = self.kinematics.ancestry[self._frame_of]  # (P, N)
+        self._mask_flat = np.tile(mask, (1, 3))
+        own_cols, own_frame, own_dir, blocks = [], [], [], []
+        for g in self._flex_groups:
+            cols = np.arange(g.flex.start, g.flex.stop)
+            own_cols.append(cols)
+            own_frame.append(np.full(len(cols), g.frame))
+            own_dir.append(g.dirs)
+            blocks.append(g)
+        n_own = int(sum(len(c) for c in own_cols))
+        coef = np.zeros((P, n_own))
+        o = 0
+        for g, cols in zip(blocks, own_cols):
+            coef[g.rows, o : o + len(cols)] = g.coeff
+            o += len(cols)
+        self._coef = coef
+        self._n_own = n_own
+        if n_own:
+            own_cols = np.concatenate(own_cols)
+            self._own_cols = own_cols
+            self._own_frame = np.concatenate(own_frame)
+            self._own_dir = np.concatenate(own_dir)
+            onehot = np.zeros((n_own, 3))
+            onehot[np.arange(n_own), self._own_dir] = 1.0
+            self._own_onehot = onehot
+            rows = np.repeat(np.arange(n_own), 3)
+            comps = np.tile(np.arange(3), n_own)
+            self._own_flat = rows * (3 * n) + comps * n + np.repeat(own_cols, 3)
+        self._sigma3 = np.repeat(self._sigma, 3)[:, None]
+        self._wg = ((self._sigma * self._z0)[:, None] * self._gravity[None, :]).ravel()
+        self._has_gravity = bool(np.any(self._gravity))
+        # EW[b, a·N + k] = Σ_c ε_abc W_kc  ⇒  ρ @ EW = ρ × W (columns k)
+        eps_bac = np.zeros((9, 3))
+        for a in range(3):
+            for b in range(3):
+                for c in range(3):
+                    eps_bac[3 * b + a, c] = _levi_civita(a, b, c)
+        self._eps_bac = eps_bac
 
     def _build_stiffness(self) -> None:
         n, nr = self.n, self.nr
@@ -328,38 +374,45 @@ class ChainModel:
 
     # ------------------------------------------------------------ particle kinematics
     def _particles(self, sc: ScrewSet, q, qd=None):
-        """Particle Jacobians J_p (P, 3, N), homogeneous positions ρ = z0 O + R r (P, 3) and,
-        with qd, J̇_p — all from the coordinate screws: for coordinates that move the
+        """Particle Jacobians J_p as (P, 3, N), homogeneous positions ρ = z0 O + R r (P, 3)
+        and, with qd, J̇_p — from the coordinate screws: for coordinates that move the
         particle's frame rigidly, column k of J_p is ``z0 Tbar_k − ρ × W_k``; the particle's
-        own beam adds ``R S``."""
+        own beam adds ``R S``; ``J̇_p`` column k is ``z0 Ṫbar_k − ρ̇ × W_k − ρ × Ẇ_k`` plus
+        ``ω × (R S)``."""
+        n, P = self.n, self.n_particles
         fi = self._frame_of
-        z0 = self._z0
         Rf = sc.rotation[fi]
-        r = self._x.copy()
-        for g in self._flex_groups:
-            qg = q[g.flex]
-            r[g.rows, 1] += g.coeff[:, : g.nv] @ qg[: g.nv]
-            if g.nv < len(qg):
-                r[g.rows, 2] += g.coeff[:, g.nv :] @ qg[g.nv :]
-        rho = z0[:, None] * sc.origin[fi] + (Rf @ r[:, :, None])[:, :, 0]
-        mask = self._mask3
-        z3 = self._z0_3
-        J = (z3 * sc.Tbar.T[None] - _skew_rows(rho) @ sc.W.T[None]) * mask
-        for g in self._flex_groups:
-            J[g.rows, :, g.flex] += g.coeff[:, None, :] * sc.rotation[g.frame][:, g.dirs][None]
+        r = self._x
+        if self._n_own:
+            r = r + self._coef @ (q[self._own_cols][:, None] * self._own_onehot)
+        rho = self._z0[:, None] * sc.origin[fi] + np.einsum("pab,pb->pa", Rf, r)
+        EW = (self._eps_bac @ sc.W.T).reshape(3, 3 * n)
+        A = np.empty((4, 3 * n))
+        A[0] = sc.Tbar.T.reshape(3 * n)
+        A[1:] = -EW
+        Z = np.empty((P, 7 if qd is not None else 4))
+        Z[:, 0] = self._z0
+        Z[:, 1:4] = rho
+        J = (Z[:, :4] @ A) * self._mask_flat
+        if self._n_own:
+            V = sc.rotation[self._own_frame, :, self._own_dir]  # R e_d of each own coordinate
+            A_own = np.zeros(self._n_own * 3 * n)
+            A_own[self._own_flat] = V.ravel()
+            J += self._coef @ A_own.reshape(self._n_own, 3 * n)
+        J3 = J.reshape(P, 3, n)
         if qd is None:
-            return J, rho, None
-        rhod = J @ qd
-        Jd = (
-            z3 * sc.Tbar_rate.T[None]
-            - _skew_rows(rhod) @ sc.W.T[None]
-            - _skew_rows(rho) @ sc.W_rate.T[None]
-        ) * mask
-        for g in self._flex_groups:
-            Rd = sc.rotation[g.frame][:, g.dirs]
-            wRd = _skew_rows(sc.omega[g.frame][None])[0] @ Rd  # ω × (R e_d)
-            Jd[g.rows, :, g.flex] += g.coeff[:, None, :] * wRd[None]
-        return J, rho, Jd
+            return J3, rho, None
+        Z[:, 4:7] = J3 @ qd
+        Ad = np.empty((7, 3 * n))
+        Ad[0] = sc.Tbar_rate.T.reshape(3 * n)
+        Ad[1:4] = -(self._eps_bac @ sc.W_rate.T).reshape(3, 3 * n)
+        Ad[4:7] = -EW
+        Jd = (Z @ Ad) * self._mask_flat
+        if self._n_own:
+            Vd = _cross_rows3(sc.omega[self._own_frame], V)
+            A_own[self._own_flat] = Vd.ravel()
+            Jd += self._coef @ A_own.reshape(self._n_own, 3 * n)
+        return J3, rho, Jd.reshape(P, 3, n)
 
     # ------------------------------------------------------------ dynamics
     def mass_matrix(self, q) -> np.ndarray:
@@ -370,10 +423,10 @@ class ChainModel:
         return self._assemble_M(J)
 
     def _assemble_M(self, J) -> np.ndarray:
-        Js = J * self._sigma[:, None, None]
-        M = np.tensordot(Js, J, axes=([0, 1], [0, 1]))
+        J2 = J.reshape(-1, self.n)
+        M = (J2 * self._sigma3).T @ J2
         M = 0.5 * (M + M.T)
-        M[np.diag_indices(self.n)] += self._rotor
+        M.flat[:: self.n + 1] += self._rotor
         return M
 
     def coriolis_matrix(self, q, qd) -> np.ndarray:
@@ -381,7 +434,7 @@ class ChainModel:
         q, qd = self._check(q), self._check(qd, "qd")
         fs = self.kinematics.screws(q, qd)
         J, _, Jd = self._particles(fs, q, qd)
-        return np.tensordot(J * self._sigma[:, None, None], Jd, axes=([0, 1], [0, 1]))
+        return (J.reshape(-1, self.n) * self._sigma3).T @ Jd.reshape(-1, self.n)
 
     def coriolis_vector(self, q, qd) -> np.ndarray:
         """Coriolis/centripetal forces ``C(q, q̇) q̇`` (N,)."""
@@ -395,9 +448,9 @@ class ChainModel:
         return self._assemble_G(J)
 
     def _assemble_G(self, J) -> np.ndarray:
-        if not np.any(self._gravity):
+        if not self._has_gravity:
             return np.zeros(self.n)
-        return -np.einsum("p,pan,a->n", self._sigma * self._z0, J, self._gravity)
+        return -(self._wg @ J.reshape(-1, self.n))
 
     def dynamics(self, q, qd=None) -> DynamicsTerms:
         """M, C (matrix and vector), G and K at (q, q̇) in one pass (C omitted without q̇)."""
@@ -409,9 +462,14 @@ class ChainModel:
         qd = self._check(qd, "qd")
         fs = self.kinematics.screws(q, qd)
         J, _, Jd = self._particles(fs, q, qd)
-        Js = J * self._sigma[:, None, None]
-        C = np.tensordot(Js, Jd, axes=([0, 1], [0, 1]))
-        return DynamicsTerms(self._assemble_M(J), C, C @ qd, self._assemble_G(J), self.K, self.nr)
+        J2 = J.reshape(-1, self.n)
+        Js = J2 * self._sigma3
+        C = Js.T @ Jd.reshape(-1, self.n)
+        M = Js.T @ J2
+        M = 0.5 * (M + M.T)
+        M.flat[:: self.n + 1] += self._rotor
+        G = -(self._wg @ J2) if self._has_gravity else np.zeros(self.n)
+        return DynamicsTerms(M, C, C @ qd, G, self.K, self.nr)
 
     def elastic_forces(self, q) -> np.ndarray:
         """Spring and strain forces ``K (q − rest)`` (N,) (rest values on the joint block)."""
@@ -507,15 +565,15 @@ class ChainModel:
         return out
 
 
-def _skew_rows(u: np.ndarray) -> np.ndarray:
-    """Skew matrices [u_p]× (P, 3, 3) of the rows of u (P, 3)."""
-    out = np.zeros((len(u), 3, 3))
-    out[:, 0, 1] = -u[:, 2]
-    out[:, 0, 2] = u[:, 1]
-    out[:, 1, 0] = u[:, 2]
-    out[:, 1, 2] = -u[:, 0]
-    out[:, 2, 0] = -u[:, 1]
-    out[:, 2, 1] = u[:, 0]
+def _levi_civita(a: int, b: int, c: int) -> float:
+    return float((a - b) * (b - c) * (c - a) / 2)
+
+
+def _cross_rows3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    out = np.empty_like(b)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
     return out
 
 
