@@ -37,13 +37,13 @@ from flexexu.beam import BeamProperties
 
 __all__ = [
     "LOCK_DIRECTIONS",
-    "FlexibleLink",
-    "RigidLink",
-    "Lock",
-    "Joint",
-    "PointBody",
-    "Gauge",
     "Chain",
+    "FlexibleLink",
+    "Gauge",
+    "Joint",
+    "Lock",
+    "PointBody",
+    "RigidLink",
 ]
 
 LOCK_DIRECTIONS = ("decreasing", "increasing", "either")
@@ -120,7 +120,7 @@ class FlexibleLink:
         elements: int = 4,
         thickness: float | None = None,
         bending_damping: float = 0.0,
-    ) -> "FlexibleLink":
+    ) -> FlexibleLink:
         """Flexible link from :class:`flexexu.beam.BeamProperties`."""
         return cls(
             length=beam.length,
@@ -132,7 +132,7 @@ class FlexibleLink:
             bending_damping=bending_damping,
         )
 
-    def as_rigid(self) -> "RigidLink":
+    def as_rigid(self) -> RigidLink:
         """Rigid link of the same mass ρA l and inertia ρA l³/12 about the mid-point."""
         return RigidLink(mass=self.mass, length=self.length, inertia=self.inertia_about_centre)
 
@@ -165,7 +165,7 @@ class RigidLink:
         """Rotary inertia about the centre of mass [kg m²]."""
         return self.inertia
 
-    def as_rigid(self) -> "RigidLink":
+    def as_rigid(self) -> RigidLink:
         return self
 
 
@@ -467,13 +467,13 @@ class Chain:
             p[i + 1] = p[i] + link.length * np.array([math.cos(phi[i]), math.sin(phi[i])])
         return p
 
-    def as_rigid(self) -> "Chain":
+    def as_rigid(self) -> Chain:
         """The same chain with every flexible link replaced by its rigid equivalent (mass ρA l,
         inertia ρA l³/12 about the mid-point). Gauges are kept; rigid links report no strain."""
         return replace(self, links=tuple(link.as_rigid() for link in self.links))
 
     def with_initial_state(self, angles: Sequence[float], rates: Sequence[float] | None = None
-                           ) -> "Chain":
+                           ) -> Chain:
         """Copy with other initial joint angles [rad] and rates [rad/s] (rates default to 0)."""
         angles = list(angles)
         rates = [0.0] * self.n_links if rates is None else list(rates)

@@ -71,17 +71,17 @@ from exudyn.itemInterface import (
 from flexexu.chain import Chain, FlexibleLink
 
 __all__ = [
-    "VARIANTS",
     "BENDING_SHARE_THRESHOLD",
-    "LinkHandles",
-    "JointHandles",
+    "VARIANTS",
     "ChainModel",
     "ChainModes",
+    "JointHandles",
+    "LinkHandles",
     "build_chain",
-    "quiet_settings",
-    "cable_shape_functions",
     "cable_mass_matrix",
+    "cable_shape_functions",
     "chain_modes",
+    "quiet_settings",
 ]
 
 VARIANTS = ("flexible", "rigid")
@@ -600,7 +600,7 @@ def build_chain(
         raise ValueError(f"chain = {chain!r} must be a flexexu.chain.Chain")
     if variant not in VARIANTS:
         raise ValueError(f"variant = {variant!r} must be one of {', '.join(VARIANTS)}")
-    held = tuple(sorted(set(int(j) for j in held)))
+    held = tuple(sorted({int(j) for j in held}))
     for j in held:
         if not 0 <= j < chain.n_links:
             raise ValueError(f"held joint {j} must be in 0..{chain.n_links - 1}")
@@ -916,7 +916,7 @@ def chain_modes(
             transverse += (nrm @ dp) ** 2 + (nrm @ ds) ** 2
     total = transverse + axial
     share = np.where(total > 0.0, transverse / np.where(total > 0, total, 1.0), 1.0)
-    held_set = set(int(j) for j in held)
+    held_set = {int(j) for j in held}
     n_mech = 0
     if not any(chain.gravity):
         n_mech = sum(1 for j, jd in enumerate(chain.joints)

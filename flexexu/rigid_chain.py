@@ -71,7 +71,7 @@ class RigidChainModel:
     gravity: np.ndarray
 
     @classmethod
-    def from_chain(cls, chain: Chain) -> "RigidChainModel":
+    def from_chain(cls, chain: Chain) -> RigidChainModel:
         """Rigid model of ``chain`` (flexible links replaced by their rigid equivalents)."""
         m, c, j, lengths = [], [], [], []
         for i, link in enumerate(chain.links):
@@ -257,7 +257,7 @@ def simulate_rigid(
     output_interval = require_positive("output_interval", output_interval)
     model = RigidChainModel.from_chain(chain)
     n = model.n
-    locked = sorted(set(int(j) for j in held))
+    locked = sorted({int(j) for j in held})
     armed = {j: lk for j, lk in enumerate(model.locks) if lk is not None and j not in locked}
     theta = chain.initial_angles.copy()
     rate = chain.initial_rates.copy()

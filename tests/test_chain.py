@@ -109,7 +109,6 @@ def test_mass_matrix_equals_exudyn_and_total_mass():
     # same consistent-mass integrals, Gauss rules exact for the cubic products: round-off
     np.testing.assert_allclose(model.mass_matrix, m_exu, rtol=0, atol=1e-14)
     # a uniform translation with unit speed: KE = ½ · total mass (links + hubs + tips)
-    q, _ = model.current_state()
     v = np.zeros(model.ode2_size)
     for idx in model._node_index.values():
         v[idx[0]] = 1.0

@@ -7,10 +7,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from flexexu.beam import TipBody
 from flexexu.chain import Chain, FlexibleLink, Gauge, Joint, Lock, PointBody, RigidLink
 from flexexu.chain_builder import build_chain, chain_modes
 from flexexu.fem import BeamChainFEM, ClampedBase, Junction, Segment
-from flexexu.beam import TipBody
 from flexexu.rigid_chain import simulate_rigid
 from flexexu.simulate import SolverError, hermite_crossing, simulate
 
@@ -181,6 +181,29 @@ def test_rigid_variant_lock_times_match_scipy_lagrangian():
     # inner lock: both conserve the angular momentum about the base
     assert r.events[0].angular_momentum_after == pytest.approx(
         r.events[0].angular_momentum_before, rel=1e-12)
+
+
+def test_rigid_variant_trajectory_matches_scipy_with_all_loads():
+    """Mixed rigid/flexible-made-rigid 2R chain with gravity, springs, dampers, a constant and a
+    time-dependent torque: Exudyn's rigid variant follows the scipy Lagrangian at second order
+    (max angle error 4.1e-4 / 1.0e-4 / 2.5e-5 rad at h = 2e-3 / 1e-3 / 5e-4 over 2 s; asserted
+    ratio 3–5 and 2e-4 at h = 1e-3)."""
+    links = (RigidLink(mass=1.2, length=0.8, inertia=0.07), FlexibleLink(0.6, 0.7 / 0.6, 20.0))
+    joints = (Joint(hub_inertia=0.01, hub_mass=0.2, spring_stiffness=0.8, spring_rest_angle=0.3,
+                    damping=0.05, initial_angle=-0.5, torque=0.2),
+              Joint(hub_inertia=0.005, hub_mass=0.1, spring_stiffness=0.4, spring_rest_angle=-0.2,
+                    damping=0.02, initial_angle=1.0, initial_rate=0.5,
+                    torque=lambda t: 0.1 * math.sin(3 * t)))
+    chain = Chain(links=links, joints=joints,
+                  tip_bodies=(PointBody(0.1, 0.002), PointBody(0.3, 0.001)), gravity=(0.0, -9.81))
+    ref = simulate_rigid(chain, 2.0, output_interval=0.01)
+    err = {}
+    for h in (2e-3, 1e-3):
+        r = simulate(chain, 2.0, step=h, variant="rigid", output_interval=0.01)
+        np.testing.assert_allclose(r.t, ref.t, atol=1e-9)
+        err[h] = np.max(np.abs(r.joint_angles - ref.joint_angles))
+    assert 3.0 < err[2e-3] / err[1e-3] < 5.0
+    assert err[1e-3] < 2e-4
 
 
 def test_rigid_variant_constant_torque_second_order():
