@@ -59,14 +59,14 @@ def main(argv=None) -> None:
         qd = rng.normal(size=m.n)
         tau = np.zeros(m.nr)
         tests = {
-            "M": lambda: m.mass_matrix(q),
-            "M,G": lambda: m.dynamics(q),
-            "M,C,G,K": lambda: m.dynamics(q, qd),
-            "qdd": lambda: m.accelerations(q, qd, tau),
-            "alpha,beta": lambda: computed_torque_terms(m, q, qd),
+            "M": lambda m=m, q=q: m.mass_matrix(q),
+            "M,G": lambda m=m, q=q: m.dynamics(q),
+            "M,C,G,K": lambda m=m, q=q, qd=qd: m.dynamics(q, qd),
+            "qdd": lambda m=m, q=q, qd=qd, tau=tau: m.accelerations(q, qd, tau),
+            "alpha,beta": lambda m=m, q=q, qd=qd: computed_torque_terms(m, q, qd),
         }
         cols = []
-        for name, fn in tests.items():
+        for fn in tests.values():
             w, c = _median_us(fn, args.repeats)
             cols.append(f"{w:7.1f} / {c:6.1f} µs")
         label = f"3R {disc} {count}/{'spatial' if spatial else 'planar'}"

@@ -20,17 +20,19 @@ from flexexu.lagrange import (
     FlexibleLink,
     Hub,
     RigidBody,
+    ThreeRArmParams,
     build_model,
     build_three_r_arm,
     build_two_panel_array,
     mechanism_modes,
-    ThreeRArmParams,
 )
 
 BEAM = BeamProperties(length=1.0, rhoA=0.331, EI=1165.4916)
 
 
-def _single_link(disc, count, tip_body=RigidBody(), spatial=False, hub=Hub()):
+def _single_link(disc, count, tip_body=None, spatial=False, hub=None):
+    tip_body = RigidBody() if tip_body is None else tip_body
+    hub = Hub() if hub is None else hub
     spec = ChainSpec((DHJoint(hub=hub),), (FlexibleLink(BEAM, disc, count, tip=tip_body),), spatial=spatial)
     return build_model(spec)
 

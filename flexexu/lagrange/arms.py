@@ -48,10 +48,10 @@ from flexexu.lagrange.parameters import (
 __all__ = [
     "ThreeRArmParams",
     "TwoPanelArrayParams",
-    "three_r_arm_spec",
     "build_three_r_arm",
-    "two_panel_array_spec",
     "build_two_panel_array",
+    "three_r_arm_spec",
+    "two_panel_array_spec",
 ]
 
 
@@ -114,7 +114,7 @@ class ThreeRArmParams:
             object.__setattr__(self, name, _triple(name, getattr(self, name), require_nonnegative))
         object.__setattr__(self, "gravity", require_nonnegative("gravity", self.gravity))
 
-    def scaled(self, mass_factor: float = 1.0, stiffness_factor: float = 1.0) -> "ThreeRArmParams":
+    def scaled(self, mass_factor: float = 1.0, stiffness_factor: float = 1.0) -> ThreeRArmParams:
         """Estimated-model parameters: every mass and inertia times ``mass_factor``, EI times
         ``stiffness_factor`` (SPEC §7 case 2: 0.75 and 1.25)."""
         mf = require_positive("mass_factor", mass_factor)

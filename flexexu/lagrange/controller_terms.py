@@ -13,15 +13,15 @@ from flexexu._checks import require_int_at_least, require_positive
 from flexexu.lagrange.model import ChainModel
 
 __all__ = [
+    "ClosedLoopFrequencies",
     "CouplingInverses",
+    "closed_loop_frequency_matrix",
+    "computed_torque",
+    "computed_torque_terms",
     "coupling_inverses",
     "inaccessible_coordinates",
-    "computed_torque_terms",
-    "computed_torque",
     "rigid_jacobian",
     "static_deflection",
-    "ClosedLoopFrequencies",
-    "closed_loop_frequency_matrix",
 ]
 
 

@@ -19,9 +19,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from flexexu.lagrange.parameters import ChainSpec, FlexibleLink
-from flexexu.lagrange.shapes import LinkBasis
 
-__all__ = ["rot_x", "rot_y", "rot_z", "FrameSet", "ScrewSet", "ChainKinematics"]
+__all__ = ["ChainKinematics", "FrameSet", "ScrewSet", "rot_x", "rot_y", "rot_z"]
 
 
 def rot_x(angle: float) -> np.ndarray:
@@ -396,7 +395,7 @@ class ChainKinematics:
             return FrameSet(O, R, JO, Jw, W, JOd, Jwd)
         return FrameSet(O, R, JO, Jw)
 
-    def screws(self, q, qd=None) -> "ScrewSet":
+    def screws(self, q, qd=None) -> ScrewSet:
         """Frame poses and the world *screw* of every coordinate (faster than :meth:`frames`).
 
         A rate q̇_k moves every frame outboard of coordinate k rigidly: a point p of such

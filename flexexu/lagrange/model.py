@@ -33,10 +33,10 @@ import numpy as np
 
 from flexexu.beam import TipBody
 from flexexu.lagrange.kinematics import ChainKinematics, ScrewSet, rot_x, rot_z
-from flexexu.lagrange.parameters import ChainSpec, FlexibleLink, RigidBody
-from flexexu.lagrange.shapes import LinkBasis, amm_basis, fem_basis
+from flexexu.lagrange.parameters import ChainSpec, FlexibleLink
+from flexexu.lagrange.shapes import amm_basis, fem_basis
 
-__all__ = ["DynamicsTerms", "ChainModel", "build_model", "outboard_moments"]
+__all__ = ["ChainModel", "DynamicsTerms", "build_model", "outboard_moments"]
 
 
 @dataclass(frozen=True)
@@ -577,7 +577,7 @@ def _cross_rows3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
-def build_model(spec: ChainSpec, shapes_from: "ChainModel | None" = None) -> ChainModel:
+def build_model(spec: ChainSpec, shapes_from: ChainModel | None = None) -> ChainModel:
     """Build the Lagrangian model of ``spec``: shape bases, moment matrices, particles, K.
 
     AMM links get clamped–mass shapes whose payload is everything outboard of them in the
@@ -594,9 +594,10 @@ def build_model(spec: ChainSpec, shapes_from: "ChainModel | None" = None) -> Cha
     """
     if not isinstance(spec, ChainSpec):
         raise ValueError(f"spec = {spec!r} must be a ChainSpec")
-    if shapes_from is not None:
-        if len(shapes_from.spec.links) != len(spec.links) or shapes_from.spec.spatial != spec.spatial:
-            raise ValueError("shapes_from must be a model of a chain with the same links and directions")
+    if shapes_from is not None and (
+        len(shapes_from.spec.links) != len(spec.links) or shapes_from.spec.spatial != spec.spatial
+    ):
+        raise ValueError("shapes_from must be a model of a chain with the same links and directions")
     nr = spec.n_joints
     bases: list = []
     flex_slices: list = []

@@ -9,7 +9,7 @@ from flexexu._checks import require_int_at_least
 from flexexu.lagrange.model import ChainModel
 from flexexu.modal import ModalResult
 
-__all__ = ["mechanism_modes", "gravity_stiffness"]
+__all__ = ["gravity_stiffness", "mechanism_modes"]
 
 
 def gravity_stiffness(model: ChainModel, q, step: float = 1e-6) -> np.ndarray:

@@ -22,7 +22,6 @@ Conventions (used by every module of :mod:`flexexu.lagrange`)
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -31,14 +30,14 @@ from flexexu._checks import require_finite, require_int_at_least, require_nonneg
 from flexexu.beam import BeamProperties, TipBody
 
 __all__ = [
-    "RigidBody",
-    "Hub",
-    "DHJoint",
-    "RigidLink",
-    "FlexibleLink",
-    "ChainSpec",
-    "JOINT_KINDS",
     "DISCRETISATIONS",
+    "JOINT_KINDS",
+    "ChainSpec",
+    "DHJoint",
+    "FlexibleLink",
+    "Hub",
+    "RigidBody",
+    "RigidLink",
 ]
 
 JOINT_KINDS = ("revolute", "prismatic")
@@ -343,7 +342,7 @@ class ChainSpec:
         """Bending directions per flexible link (1 planar, 2 spatial)."""
         return 2 if self.spatial else 1
 
-    def with_link(self, index: int, link) -> "ChainSpec":
+    def with_link(self, index: int, link) -> ChainSpec:
         """Copy with ``links[index]`` replaced."""
         links = list(self.links)
         links[index] = link
@@ -354,7 +353,3 @@ def _replace(spec, **changes):
     from dataclasses import replace
 
     return replace(spec, **changes)
-
-
-def _is_close(a: float, b: float) -> bool:
-    return math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-12)

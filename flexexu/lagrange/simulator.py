@@ -29,7 +29,7 @@ from scipy.integrate import solve_ivp
 from flexexu._checks import require_int_at_least, require_positive
 from flexexu.lagrange.model import ChainModel
 
-__all__ = ["SimulationResult", "simulate", "INTEGRATORS"]
+__all__ = ["INTEGRATORS", "SimulationResult", "simulate"]
 
 INTEGRATORS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA", "newmark")
 
@@ -148,7 +148,7 @@ def simulate(
     t_final = require_positive("t_final", t_final)
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator = {integrator!r} is unknown; allowed: {', '.join(INTEGRATORS)}")
-    n, nr = model.n, model.nr
+    n = model.n
     q0 = np.zeros(n) if q0 is None else np.asarray(q0, dtype=float).copy()
     qd0 = np.zeros(n) if qd0 is None else np.asarray(qd0, dtype=float).copy()
     if q0.shape != (n,) or qd0.shape != (n,):
@@ -213,7 +213,7 @@ def _simulate_ivp(model, t_final, q0, qd0, controller, period, t_eval, method, r
         J[n : 2 * n, n : 2 * n] = -Minv @ D
         return J
 
-    kwargs = dict(method=method, rtol=rtol, atol=atol)
+    kwargs = {"method": method, "rtol": rtol, "atol": atol}
     if max_step is not None:
         kwargs["max_step"] = require_positive("max_step", max_step)
     if method in ("Radau", "BDF"):
@@ -232,7 +232,7 @@ def _simulate_ivp(model, t_final, q0, qd0, controller, period, t_eval, method, r
         info = {"integrator": method, "rtol": rtol, "atol": atol, "control_period": None, "nfev": nfev[0]}
         return _outputs(model, sol.t, Y, taus, info)
 
-    samples = int(math.ceil(t_final / period - 1e-9))
+    samples = math.ceil(t_final / period - 1e-9)
     edges = np.minimum(np.arange(samples + 1) * period, t_final)
     if t_eval is None:
         t_eval = edges
@@ -269,17 +269,17 @@ def _simulate_ivp(model, t_final, q0, qd0, controller, period, t_eval, method, r
 
 
 def _simulate_newmark(model, t_final, q0, qd0, controller, period, t_eval, h):
-    n, nr = model.n, model.nr
+    nr = model.nr
     K, D, rest = model.K, model.damping_matrix, model.rest
     if h is None:
         h = period if period is not None else t_final / 1000.0
     h = require_positive("newmark_step", h)
     if period is not None:
-        sub = require_int_at_least("substeps", int(math.ceil(period / h - 1e-9)), 1)
+        sub = require_int_at_least("substeps", math.ceil(period / h - 1e-9), 1)
         h = period / sub
     else:
         sub = 1
-    steps = int(math.ceil(t_final / h - 1e-9))
+    steps = math.ceil(t_final / h - 1e-9)
 
     def residual_terms(q, qd, tau):
         t = model.dynamics(q, qd)
