@@ -93,25 +93,25 @@ import numpy as np
 from flexexu._checks import require_int_at_least, require_nonnegative, require_positive
 
 __all__ = [
-    "MeasuredState",
-    "SplitDynamics",
-    "ControllerModel",
-    "LagrangeControllerModel",
-    "Controller",
-    "PDController",
     "ComputedTorqueController",
-    "EndPointController",
-    "TwoStageController",
-    "OpenLoopController",
-    "static_deflection",
-    "gain_matrix",
-    "ackermann_gain",
+    "Controller",
     "ControllerHook",
+    "ControllerModel",
+    "EndPointController",
+    "LagrangeControllerModel",
+    "MeasuredState",
+    "OpenLoopController",
+    "PDController",
+    "SplitDynamics",
+    "TwoStageController",
+    "ackermann_gain",
     "attach_controller",
+    "gain_matrix",
     "generalized_alpha_parameters",
-    "zoh_step_map",
-    "zoh_spectral_radius",
+    "static_deflection",
     "zoh_pd_critical_kv",
+    "zoh_spectral_radius",
+    "zoh_step_map",
 ]
 
 
@@ -180,7 +180,7 @@ class MeasuredState:
     def from_arrays(cls, t: float, qr: np.ndarray, qr_dot: np.ndarray,
                     qf: np.ndarray | None = None, qf_dot: np.ndarray | None = None,
                     end_point: np.ndarray | None = None,
-                    end_point_rate: np.ndarray | None = None) -> "MeasuredState":
+                    end_point_rate: np.ndarray | None = None) -> MeasuredState:
         """Build without the checks of ``__init__`` (≈ 10× faster): for plant readers that
         already hold finite 1-D float arrays of consistent sizes, called once per step."""
         obj = object.__new__(cls)

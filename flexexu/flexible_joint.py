@@ -52,23 +52,23 @@ from flexexu.control import (
 )
 
 __all__ = [
-    "FlexibleJointParameters",
-    "state_matrices",
-    "controllability_matrix",
-    "controllability_determinant",
-    "natural_frequency",
-    "linear_free_response",
-    "static_equilibrium",
-    "flat_state",
+    "FeedbackLinearizingController",
+    "FlexibleJointControllerModel",
     "FlexibleJointHandles",
     "FlexibleJointModel",
-    "build_flexible_joint",
+    "FlexibleJointParameters",
     "FlexibleJointRun",
-    "simulate_flexible_joint",
-    "FlexibleJointControllerModel",
     "LinkStateFeedback",
-    "FeedbackLinearizingController",
+    "build_flexible_joint",
+    "controllability_determinant",
+    "controllability_matrix",
     "default_poles",
+    "flat_state",
+    "linear_free_response",
+    "natural_frequency",
+    "simulate_flexible_joint",
+    "state_matrices",
+    "static_equilibrium",
 ]
 
 
@@ -121,7 +121,7 @@ class FlexibleJointParameters:
         """c = m1 g r1, the largest gravity torque on the link [N m]."""
         return self.link_mass * self.gravity * self.com_distance
 
-    def with_gravity(self, gravity: float) -> "FlexibleJointParameters":
+    def with_gravity(self, gravity: float) -> FlexibleJointParameters:
         """Copy with another g [m/s²]."""
         from dataclasses import replace
 
@@ -507,7 +507,7 @@ def _solver_settings(h: float, end_time: float, rho: float, output_interval: flo
     s.show.computationTime = False
     s.timeIntegration.verboseMode = 0
     s.timeIntegration.endTime = end_time
-    s.timeIntegration.numberOfSteps = int(round(end_time / h))
+    s.timeIntegration.numberOfSteps = round(end_time / h)
     s.timeIntegration.generalizedAlpha.spectralRadius = rho
     s.timeIntegration.newton.absoluteTolerance = 1e-10
     s.timeIntegration.newton.relativeTolerance = 1e-10
@@ -561,7 +561,7 @@ def simulate_flexible_joint(
     h = require_positive("step", step)
     if not 0.0 <= float(spectral_radius) <= 1.0:
         raise ValueError(f"spectral_radius = {spectral_radius!r} must be in [0, 1]")
-    if int(round(end_time / h)) < 1:
+    if round(end_time / h) < 1:
         raise ValueError(f"end_time = {end_time!r} is shorter than one step ({h!r})")
     out_dt = h if output_interval is None else require_positive("output_interval", output_interval)
     model = build_flexible_joint(p, initial)

@@ -24,7 +24,7 @@ import numpy as np
 
 from flexexu._checks import require_finite, require_positive
 
-__all__ = ["RestToRest", "PROFILES"]
+__all__ = ["PROFILES", "RestToRest"]
 
 PROFILES = ("cycloidal",)
 

@@ -39,7 +39,7 @@ from flexexu.flexible_joint import (
 )
 from flexexu.trajectory import RestToRest
 
-__all__ = ["FlexibleJointResult", "run", "add_arguments", "cli", "CONTROLLERS"]
+__all__ = ["CONTROLLERS", "FlexibleJointResult", "add_arguments", "cli", "run"]
 
 CONTROLLERS = ("auto", "linear", "fl")
 SETTLING_TOLERANCE = 1e-3  # rad

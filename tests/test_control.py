@@ -311,7 +311,12 @@ def test_ackermann_places_the_characteristic_polynomial():
 # ----------------------------------------------------------------------------- ZOH on Exudyn
 def _rotational_mass(J, q0):
     import exudyn as exu
-    from exudyn.itemInterface import LoadCoordinate, MarkerNodeCoordinate, Node1D, ObjectRotationalMass1D
+    from exudyn.itemInterface import (
+        LoadCoordinate,
+        MarkerNodeCoordinate,
+        Node1D,
+        ObjectRotationalMass1D,
+    )
 
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
@@ -326,7 +331,7 @@ def _rotational_mass(J, q0):
 def _run_pd_on_inertia(J, kp, kv, h, steps, period=None, rho=1.0, q0=0.1):
     import exudyn as exu
 
-    sc, mbs, load = _rotational_mass(J, q0)
+    _sc, mbs, load = _rotational_mass(J, q0)
     states = []
 
     def read(mbs_, t):
@@ -355,7 +360,7 @@ def _run_pd_on_inertia(J, kp, kv, h, steps, period=None, rho=1.0, q0=0.1):
 def test_hook_samples_at_start_of_step_and_matches_the_zoh_recurrence():
     J, h, kp, kv = 0.1, 1e-3, 50.0, 150.0
     for rho in (1.0, 0.7, 0.0):
-        hook, st = _run_pd_on_inertia(J, kp, kv, h, 200, rho=rho)
+        _hook, st = _run_pd_on_inertia(J, kp, kv, h, 200, rho=rho)
         # sample times are the starts of the steps (Exudyn passes the end time to PreStep)
         assert np.allclose(st[:, 0], h * np.arange(200), rtol=0, atol=1e-12)
         assert st[0, 1] == 0.1  # the first sample sees the initial state
@@ -409,7 +414,7 @@ def test_zoh_stability_limit_is_observed_on_exudyn(rho, period_steps):
 def test_hook_stops_on_non_finite_torque():
     import exudyn as exu
 
-    sc, mbs, load = _rotational_mass(0.1, 0.0)
+    _sc, mbs, load = _rotational_mass(0.1, 0.0)
     hook = attach_controller(mbs, lambda state: [math.nan if state.t > 0.0105 else 0.0],
                              lambda m, t: MeasuredState(t, [0.0], [0.0]),
                              lambda m, tau: m.SetLoadParameter(load, "load", float(tau[0])))

@@ -69,11 +69,11 @@ def test_vector_shapes_and_symmetry():
 
 
 @pytest.mark.parametrize("kwargs, name", [
-    (dict(start=0.0, end=1.0, duration=0.0), "duration"),
-    (dict(start=0.0, end=1.0, duration=-1.0), "duration"),
-    (dict(start=[0.0, 1.0], end=1.0, duration=1.0), "end"),
-    (dict(start=float("nan"), end=1.0, duration=1.0), "start"),
-    (dict(start=0.0, end=1.0, duration=1.0, profile="quintic"), "profile"),
+    ({"start": 0.0, "end": 1.0, "duration": 0.0}, "duration"),
+    ({"start": 0.0, "end": 1.0, "duration": -1.0}, "duration"),
+    ({"start": [0.0, 1.0], "end": 1.0, "duration": 1.0}, "end"),
+    ({"start": float("nan"), "end": 1.0, "duration": 1.0}, "start"),
+    ({"start": 0.0, "end": 1.0, "duration": 1.0, "profile": "quintic"}, "profile"),
 ])
 def test_bad_input_names_the_parameter(kwargs, name):
     with pytest.raises(ValueError, match=name):
