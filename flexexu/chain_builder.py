@@ -65,6 +65,7 @@ from exudyn.itemInterface import (
     ObjectGround,
     RevoluteJoint2D,
     RigidBody2D,
+    SensorBody,
     SensorNode,
 )
 
@@ -233,6 +234,9 @@ class ChainModel:
         Node sensors (stored internally) that record the whole state.
     held : tuple of int
         Joints whose lock constraint was active at build time.
+    gauge_sensors : tuple of (int or None)
+        Exudyn ``SensorBody`` (CurvatureLocal) per gauge (None on rigid links or without
+        sensors); :meth:`recorded_gauge_curvatures` reads them.
     """
 
     chain: Chain
@@ -244,6 +248,7 @@ class ChainModel:
     ground: int
     sensors: tuple
     held: tuple
+    gauge_sensors: tuple = ()
     # filled by _finish() after Assemble
     ode2_size: int = 0
     reference: np.ndarray = field(default=None, repr=False)
@@ -373,6 +378,23 @@ class ChainModel:
             q[:, idx] += dq[:, 1:]
             v[:, idx] = dv[:, 1:]
         return t, q, v
+
+    def recorded_gauge_curvatures(self) -> np.ndarray:
+        """Curvature [1/m] recorded by Exudyn's gauge sensors in the last solve,
+        shape (nt, n_gauges) (NaN for gauges on rigid links)."""
+        cols = []
+        nt = None
+        for s_g in self.gauge_sensors:
+            if s_g is None:
+                cols.append(None)
+                continue
+            d = np.asarray(self.mbs.GetSensorStoredData(s_g), dtype=float)
+            nt = d.shape[0]
+            cols.append(d[:, 1])
+        if nt is None:
+            nt = 0
+        return np.stack([c if c is not None else np.full(nt, np.nan) for c in cols], axis=-1) \
+            if cols else np.zeros((nt, 0))
 
     # ---------------------------------------------------------------- kinematics
     def joint_angles(self, q) -> np.ndarray:
@@ -704,6 +726,7 @@ def build_chain(
 
     joints = []
     sensors_list = []
+    gauge_sensors = []
     for i in range(n):
         jd = chain.joints[i]
         lk = links[i]
@@ -781,10 +804,23 @@ def build_chain(
             s_v = mbs.AddSensor(SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False,
                                            outputVariableType=exu.OutputVariableType.Coordinates_t))
             sensors_list.append((node, s_q, s_v))
+        # Exudyn's own curvature at every gauge on a flexible link (cross-check of the
+        # vectorised evaluation in ChainModel.gauge_curvatures)
+        for g in chain.gauges:
+            lk = links[g.link]
+            if lk.kind != "flexible":
+                gauge_sensors.append(None)
+                continue
+            e = min(int(g.position // lk.element_length), len(lk.elements) - 1)
+            x = g.position - e * lk.element_length
+            gauge_sensors.append(mbs.AddSensor(SensorBody(
+                bodyNumber=lk.elements[e], localPosition=[x, 0.0, 0.0], storeInternal=True,
+                writeToFile=False, outputVariableType=exu.OutputVariableType.CurvatureLocal)))
 
     model = ChainModel(chain=chain, variant=variant, system_container=sc, mbs=mbs,
                        links=tuple(links), joints=tuple(joints), ground=ground,
                        sensors=tuple(sensors_list), held=held, _rigid_mass=rigid_mass,
+                       gauge_sensors=tuple(gauge_sensors),
                        _clamp_nodes=clamp_nodes, _revolute_points=revolute_points)
     mbs.Assemble()
     model._finish()

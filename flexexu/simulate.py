@@ -233,6 +233,42 @@ class RunResult:
                 return ev.time
         return None
 
+    def locked_at(self, time: float) -> tuple:
+        """Joints locked or held at ``time`` [s] (a lock counts from its event time on)."""
+        held = set(self.settings.get("held", ()))
+        return tuple(sorted(held | {ev.joint for ev in self.events if ev.time <= time}))
+
+    def state_at(self, time: float) -> tuple[np.ndarray, np.ndarray]:
+        """(q, v) of the last recorded sample at or before ``time`` [s] (after the projection
+        if ``time`` is an event time)."""
+        k = int(np.searchsorted(self.t, time, side="right")) - 1
+        if k < 0:
+            raise ValueError(f"time = {time!r} is before the start of the run")
+        return self.coordinates[k].copy(), self.velocities[k].copy()
+
+    def modes(self, time: float | None = None, held: Sequence[int] | None = None,
+              relax: bool = True):
+        """Linearised frequencies (:func:`flexexu.chain_builder.chain_modes`) of the chain in
+        its configuration at ``time`` [s] (default: the end), with the joints locked at that
+        time held (or ``held``).
+
+        ``relax=True`` (default) linearises about the static equilibrium reached from the
+        recorded state with *every* joint held at its current angle (:func:`static_state`):
+        the small-vibration frequencies of that stage. ``relax=False`` linearises about the
+        recorded (vibrating, non-equilibrium) state itself; its unbalanced internal forces add
+        a spurious geometric stiffness (measured on the array right after the joint-2 lock:
+        the free spring mode about joint 1 at 0.32 Hz instead of 0.034 Hz).
+        """
+        from flexexu.chain_builder import chain_modes
+
+        t = self.t[-1] if time is None else time
+        joints = self.locked_at(t) if held is None else tuple(held)
+        state = self.state_at(t)
+        if relax:
+            state = static_state(self.chain, held=range(self.chain.n_links),
+                                 variant=self.variant, state=state)
+        return chain_modes(self.chain, state=state, held=joints, variant=self.variant)
+
     def gauge(self, name: str) -> np.ndarray:
         """Strain series of the gauge called ``name``."""
         try:
@@ -592,7 +628,7 @@ def simulate(
     t = np.concatenate(rows_t)
     q = np.vstack(rows_q)
     v = np.vstack(rows_v)
-    settings = {"step": h, "spectral_radius": spectral_radius,
+    settings = {"step": h, "spectral_radius": spectral_radius, "held": tuple(model.held),
                 "absolute_tolerance": absolute_tolerance, "relative_tolerance": relative_tolerance,
                 "landing_tolerance": landing_tolerance, "min_landing_step": min_landing_step,
                 "output_interval": output_interval, **counters}
@@ -614,9 +650,11 @@ def static_state(
     held: Sequence[int] = (),
     variant: str = "flexible",
     load_steps: int = 5,
+    state: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Static equilibrium of ``chain`` (gravity, springs, constant joint torques) with the joints
-    in ``held`` locked at their initial angles, by Exudyn's static solver.
+    in ``held`` locked at their initial angles (or at their angles in ``state``), by Exudyn's
+    static solver.
 
     Parameters
     ----------
@@ -628,6 +666,9 @@ def static_state(
         "flexible" or "rigid".
     load_steps : int
         Number of load steps of the static solver (>= 1).
+    state : (q, v) or None
+        Starting state (total coordinates of a model of the same chain and variant, e.g. from
+        a run); default the described initial configuration.
 
     Returns
     -------
@@ -636,7 +677,9 @@ def static_state(
         :func:`flexexu.chain_builder.build_chain` / :func:`flexexu.chain_builder.chain_modes`.
     """
     load_steps = require_int_at_least("load_steps", load_steps, 1)
-    model = build_chain(chain, variant=variant, held=held, sensors=False)
+    if state is not None:
+        state = (np.asarray(state[0], dtype=float), np.zeros_like(np.asarray(state[1])))
+    model = build_chain(chain, variant=variant, held=held, state=state, sensors=False)
     ss = quiet_settings()
     ss.staticSolver.numberOfLoadSteps = load_steps
     # the residual has a round-off floor of ~1e-8 N (EA ~ 1e7 N times machine precision):

@@ -282,3 +282,16 @@ def test_two_link_frequencies_converge_to_fine_fem():
     modes = chain_modes(chain, held=(0, 1))
     fine = _fem_for(chain, 64, ClampedBase()).modes(4)
     np.testing.assert_allclose(modes.omega_rad_s[:4], fine.omega_rad_s[:4], rtol=1e-3)
+
+
+def test_gauge_curvature_equals_exudyn_sensor():
+    """The vectorised curvature at the gauges equals Exudyn's CurvatureLocal sensor on the
+    element (same definition (r' × r'')/|r'|²): round-off, during a large motion."""
+    from flexexu.simulate import simulate
+
+    r = simulate(array_chain(3, locks=False), 0.3, step=2e-3, output_interval=0.01)
+    k_exu = r.model.recorded_gauge_curvatures()
+    assert k_exu.shape == (r.t.size, 2)
+    assert np.max(np.abs(k_exu)) > 1e-3
+    np.testing.assert_allclose(r.model.gauge_curvatures(r.coordinates), k_exu, rtol=0,
+                               atol=1e-12)

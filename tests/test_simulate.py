@@ -10,7 +10,7 @@ import pytest
 from flexexu.beam import TipBody
 from flexexu.chain import Chain, FlexibleLink, Gauge, Joint, Lock, PointBody, RigidLink
 from flexexu.chain_builder import build_chain, chain_modes
-from flexexu.fem import BeamChainFEM, ClampedBase, Junction, Segment
+from flexexu.fem import BeamChainFEM, ClampedBase, HubBase, Junction, Segment
 from flexexu.rigid_chain import simulate_rigid
 from flexexu.simulate import SolverError, hermite_crossing, simulate
 
@@ -283,6 +283,29 @@ def test_frequencies_of_a_locked_run_state():
     modes = chain_modes(chain, state=(q, np.zeros_like(v)), held=(0, 1))
     fem = _straight_fem(chain, 2).modes(3)
     np.testing.assert_allclose(modes.omega_rad_s[:3], fem.omega_rad_s[:3], rtol=1e-2)
+
+
+def test_stage_frequencies_from_the_run(array_run):
+    """Stage 2 (after the joint-2 lock; joint 1 free on its spring) and stage 3 (both locked)
+    frequencies read from the run, linearised about the relaxed locked configuration: equal
+    to Hermite FEM of the same straight chain with equal element counts (1e-6, issue)."""
+    r = array_run
+    chain = r.chain
+    j0, j1 = chain.joints
+    tip0, tip1 = chain.tip_body(0), chain.tip_body(1)
+    segs = [Segment(link.beam, 2) for link in chain.links]
+    jn = [Junction(tip0.mass + j1.hub_mass, tip0.inertia, j1.hub_inertia)]
+    tip = TipBody(tip1.mass, tip1.inertia)
+    stage2 = r.modes(0.5 * (r.lock_time(1) + r.lock_time(0)))
+    fem2 = BeamChainFEM(segs, jn, HubBase(j0.hub_inertia, j0.spring_stiffness), tip).modes(4)
+    # the lowest (spring) mode is 1e4 times below the axial eigenvalues' scale: round-off
+    # of the dense eigen-solve limits it to ~2e-6 with EA = 1e7 (test_chain uses EA = 1e5)
+    np.testing.assert_allclose(stage2.omega_rad_s[:1], fem2.omega_rad_s[:1], rtol=1e-5)
+    np.testing.assert_allclose(stage2.omega_rad_s[1:4], fem2.omega_rad_s[1:4], rtol=1e-6)
+    stage3 = r.modes()
+    fem3 = BeamChainFEM(segs, jn, ClampedBase(), tip).modes(4)
+    np.testing.assert_allclose(stage3.omega_rad_s[:4], fem3.omega_rad_s[:4], rtol=1e-6)
+    assert r.locked_at(0.5 * (r.lock_time(1) + r.lock_time(0))) == (1,)
 
 
 def test_result_series_are_consistent(array_run):
