@@ -112,6 +112,9 @@ class _ScrewIndex:
     w_col: np.ndarray
     w_amp: np.ndarray
     p_frame: np.ndarray
+    tw_frame: np.ndarray = None  # (2N,) t_frame then w_frame
+    tw_col: np.ndarray = None
+    tw_amp: np.ndarray = None  # (2N, 1)
 
 
 @dataclass(frozen=True)
@@ -275,7 +278,18 @@ class ChainKinematics:
                     # rotation −w' about R_L Rot_z(φz) e_y, which is the tip frame's y axis
                     w_frame[w_], w_col[w_], w_amp[w_] = st.child, 1, -st.sw
                     p_frame[w_] = st.child
-        self._screw_index = _ScrewIndex(t_frame, t_col, t_amp, w_frame, w_col, w_amp, p_frame)
+        self._screw_index = _ScrewIndex(
+            t_frame,
+            t_col,
+            t_amp,
+            w_frame,
+            w_col,
+            w_amp,
+            p_frame,
+            tw_frame=np.concatenate([t_frame, w_frame]),
+            tw_col=np.concatenate([t_col, w_col]),
+            tw_amp=np.concatenate([t_amp, w_amp])[:, None],
+        )
         # ancestry[f, k] = 1.0 if coordinate k moves frame f rigidly
         self.ancestry = (np.arange(self.n_frames)[:, None] >= first[None, :]).astype(float)
         self.tool_local = np.array(spec.tool, dtype=float)
@@ -409,21 +423,23 @@ class ChainKinematics:
         q = np.asarray(q, dtype=float)
         O, R = self._pose_loop(q)
         ix = self._screw_index
-        dirT = R[ix.t_frame, :, ix.t_col]
-        dirW = R[ix.w_frame, :, ix.w_col]
-        T = ix.t_amp[:, None] * dirT
-        W = ix.w_amp[:, None] * dirW
+        n = self.n
+        dirs = R[ix.tw_frame, :, ix.tw_col]  # (2N, 3): translation then rotation directions
+        TW = ix.tw_amp * dirs
+        W = TW[n:]
         Pk = O[ix.p_frame]
-        Tbar = T + _cross(Pk, W)
+        Tbar = TW[:n] + _cross(Pk, W)
         if qd is None:
             return ScrewSet(O, R, Tbar, W)
         qd = np.asarray(qd, dtype=float)
         mq = self.ancestry * qd[None, :]
         omega = mq @ W
         Od = mq @ Tbar + _cross(omega, O)
-        Td = ix.t_amp[:, None] * _cross(omega[ix.t_frame], dirT)
-        Wd = ix.w_amp[:, None] * _cross(omega[ix.w_frame], dirW)
-        Tbar_d = Td + _cross(Od[ix.p_frame], W) + _cross(Pk, Wd)
+        TWd = ix.tw_amp * _cross(omega[ix.tw_frame], dirs)
+        Wd = TWd[n:]
+        # Ṫbar = Ṫ + Ṗ × W + P × Ẇ, both cross products in one contraction
+        pair = Od[ix.p_frame][:, :, None] * W[:, None, :] + Pk[:, :, None] * Wd[:, None, :]
+        Tbar_d = TWd[:n] + pair.reshape(n, 9) @ _EPS_CROSS
         return ScrewSet(O, R, Tbar, W, Od, omega, Tbar_d, Wd)
 
     def _pose_loop(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -316,6 +316,7 @@ class ChainModel:
             comps = np.tile(np.arange(3), n_own)
             self._own_flat = rows * (3 * n) + comps * n + np.repeat(own_cols, 3)
         self._sigma3 = np.repeat(self._sigma, 3)[:, None]
+        self._zx = np.column_stack([self._z0, self._x])
         self._wg = ((self._sigma * self._z0)[:, None] * self._gravity[None, :]).ravel()
         self._has_gravity = bool(np.any(self._gravity))
         # EW[b, a·N + k] = Σ_c ε_abc W_kc  ⇒  ρ @ EW = ρ × W (columns k)
@@ -381,11 +382,14 @@ class ChainModel:
         ``ω × (R S)``."""
         n, P = self.n, self.n_particles
         fi = self._frame_of
-        Rf = sc.rotation[fi]
-        r = self._x
+        # homogeneous local coordinates (z0, r) and frame transforms [O | R]
+        zr = self._zx.copy()
         if self._n_own:
-            r = r + self._coef @ (q[self._own_cols][:, None] * self._own_onehot)
-        rho = self._z0[:, None] * sc.origin[fi] + np.einsum("pab,pb->pa", Rf, r)
+            zr[:, 1:] += self._coef @ (q[self._own_cols][:, None] * self._own_onehot)
+        H = np.empty((self.kinematics.n_frames, 3, 4))
+        H[:, :, 0] = sc.origin
+        H[:, :, 1:] = sc.rotation
+        rho = (H[fi] @ zr[:, :, None])[:, :, 0]
         EW = (self._eps_bac @ sc.W.T).reshape(3, 3 * n)
         A = np.empty((4, 3 * n))
         A[0] = sc.Tbar.T.reshape(3 * n)
