@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from flexexu.beam import TipBody
-from flexexu.lagrange.kinematics import ChainKinematics, ScrewSet, rot_x, rot_z
+from flexexu.lagrange.kinematics import ChainKinematics, ScrewSet, _cross, rot_x, rot_z
 from flexexu.lagrange.parameters import ChainSpec, FlexibleLink
 from flexexu.lagrange.shapes import amm_basis, fem_basis
 
@@ -351,6 +351,8 @@ class ChainModel:
         self.K = K
         self.damping_matrix = D
         self.rest = rest
+        self._K_rest = K @ rest
+        self._has_damping = bool(np.any(D))
         self.Kff = K[nr:, nr:].copy()
 
     # ------------------------------------------------------------ helpers
@@ -413,7 +415,7 @@ class ChainModel:
         Ad[4:7] = -EW
         Jd = (Z @ Ad) * self._mask_flat
         if self._n_own:
-            Vd = _cross_rows3(sc.omega[self._own_frame], V)
+            Vd = _cross(sc.omega[self._own_frame], V)
             A_own[self._own_flat] = Vd.ravel()
             Jd += self._coef @ A_own.reshape(self._n_own, 3 * n)
         return J3, rho, Jd.reshape(P, 3, n)
@@ -487,8 +489,10 @@ class ChainModel:
     def accelerations(self, q, qd, tau) -> np.ndarray:
         """q̈ from ``M q̈ = [τ; 0] − C q̇ − G − K (q − rest) − D q̇`` (N,)."""
         t = self.dynamics(q, qd)
-        rhs = -t.c - t.G - self.K @ (np.asarray(q, float) - self.rest) - self.damping_matrix @ qd
-        rhs[: self.nr] += np.asarray(tau, dtype=float)
+        rhs = self._K_rest - t.c - t.G - self.K @ np.asarray(q, dtype=float)
+        if self._has_damping:
+            rhs -= self.damping_matrix @ qd
+        rhs[: self.nr] += tau
         return np.linalg.solve(t.M, rhs)
 
     # ------------------------------------------------------------ energies
@@ -571,14 +575,6 @@ class ChainModel:
 
 def _levi_civita(a: int, b: int, c: int) -> float:
     return float((a - b) * (b - c) * (c - a) / 2)
-
-
-def _cross_rows3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    out = np.empty_like(b)
-    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
-    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
-    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    return out
 
 
 def build_model(spec: ChainSpec, shapes_from: ChainModel | None = None) -> ChainModel:
