@@ -105,6 +105,7 @@ __all__ = [
     "SplitDynamics",
     "TwoStageController",
     "ackermann_gain",
+    "as_plant_law",
     "attach_controller",
     "gain_matrix",
     "generalized_alpha_parameters",
@@ -559,10 +560,25 @@ class EndPointController(Controller):
         End-point stiffness [N/m] and damping [N s/m], m = len(X).
     end_point_target : array_like, optional
         Xd; default ``model.end_point(qrd, qfd)``.
+    velocity : {"end_point", "rigid"}
+        ``"end_point"`` (SPEC §6): the measured end-point velocity Ẋ. ``"rigid"``: its rigid
+        part ``Jr(qrd) q̇r`` (collocated joint damping; the position term still uses X).
+
+    Notes
+    -----
+    The end point of a flexible link is not collocated with the joint torque. Linearised on
+    the Lagrangian model of a single slewing link (hub inertia 0.05–5 kg m², 1 m link,
+    ρA 0.5 kg/m, EI 20 N m², tip mass 0.3 kg, 1–2 modes), the SPEC law with
+    ``velocity="end_point"`` has a flexible mode with a positive real part for every gain
+    pair tried (KpX, KvX) = (5, 1) … (400, 80): +0.1 to +50 1/s (tests/test_control.py);
+    the ``"rigid"`` variant is stable for small gains (−0.9 1/s at (5, 1) with a 0.05 kg m²
+    hub) but adds little damping. The seed's Lyapunov argument needs
+    ``|(Ẋ − Jr q̇r)ᵀ(KpX δX + KvX Ẋ)| < Ẋᵀ KvX Ẋ``, which residual vibration with a nearly
+    stopped hub violates.
     """
 
     def __init__(self, model: ControllerModel, final_joints, kp_x, kv_x,
-                 end_point_target=None) -> None:
+                 end_point_target=None, velocity: str = "end_point") -> None:
         _require_model(model, ("static_forces", "stiffness", "end_point", "rigid_jacobian"))
         self.model = model
         self.n_joints = int(model.n_joints)
@@ -579,17 +595,23 @@ class EndPointController(Controller):
                                                                self.static_deflection), dtype=float)
         else:
             self.end_point_target = _vector("end_point_target", end_point_target, m)
+        if velocity not in ("end_point", "rigid"):
+            raise ValueError(f"velocity = {velocity!r} is unknown; allowed: end_point, rigid")
+        self.velocity = velocity
 
     def torques(self, state: MeasuredState) -> np.ndarray:
         self._check_state(state)
-        if state.end_point is not None and state.end_point_rate is not None:
+        if state.end_point is not None and (state.end_point_rate is not None
+                                            or self.velocity == "rigid"):
             x, xd = state.end_point, state.end_point_rate
         else:
             qf, qf_dot = _flexible_state(self.model, state, "EndPointController without a "
                                          "measured end point")
             x = np.asarray(self.model.end_point(state.qr, qf), dtype=float)
-            xd = np.asarray(self.model.end_point_velocity(state.qr, qf, state.qr_dot, qf_dot),
-                            dtype=float)
+            xd = None if self.velocity == "rigid" else np.asarray(
+                self.model.end_point_velocity(state.qr, qf, state.qr_dot, qf_dot), dtype=float)
+        if self.velocity == "rigid":
+            xd = self.jacobian @ state.qr_dot
         if x.shape != self.end_point_target.shape:
             raise ValueError(f"end point has shape {x.shape}; expected {self.end_point_target.shape}")
         force = -self.kp_x @ (x - self.end_point_target) - self.kv_x @ xd
@@ -798,6 +820,37 @@ def attach_controller(
 
     mbs.SetPreStepUserFunction(pre_step)
     return hook
+
+
+def as_plant_law(controller: Controller | Callable[[MeasuredState], Sequence[float]],
+                 measure: Callable[[float, object], MeasuredState]) -> Callable[[float, object], np.ndarray]:
+    """Wrap a controller for runners that call ``law(t, plant_state) -> τ``.
+
+    :func:`flexexu.simulate.simulate` (``controller(t, ChainState)``) and
+    :func:`flexexu.arm3d.simulate_arm` (``law(t, ArmState)``) take such laws; ``measure``
+    turns their state into a :class:`MeasuredState` (e.g. projecting the measured deflection
+    on the controller model's shape functions). Note: a runner whose PreStep passes Exudyn's
+    ``t`` argument hands over the *end* of the step with the start-of-step state; give
+    ``measure`` the start time (``t − h``) in that case.
+
+    Parameters
+    ----------
+    controller : Controller or callable
+    measure : callable
+        ``measure(t, plant_state) -> MeasuredState``.
+
+    Returns
+    -------
+    callable
+        ``law(t, plant_state) -> τ`` (numpy array).
+    """
+    if not callable(controller) or not callable(measure):
+        raise ValueError("controller and measure must be callable")
+
+    def law(t, plant_state):
+        return np.asarray(controller(measure(t, plant_state)), dtype=float)
+
+    return law
 
 
 # ---------------------------------------------------------------------------- ZOH analysis

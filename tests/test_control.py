@@ -239,6 +239,36 @@ def test_static_deflection_and_end_point_equilibrium():
     assert np.allclose(tau2 - tau, ctl.jacobian.T @ (-200.0 * dx), rtol=1e-12, atol=1e-14)
 
 
+def _linearised_closed_loop_max_real(model, controller, qr0):
+    """Largest real part of the eigenvalues of the closed loop linearised at (qr0, 0, 0)."""
+    n, nr = model.n, model.nr
+
+    def f(x):
+        q, qd = x[:n], x[n:]
+        tau = controller(MeasuredState(0.0, q[:nr], qd[:nr], q[nr:], qd[nr:]))
+        return np.concatenate([qd, model.accelerations(q, qd, tau)])
+
+    x0 = np.zeros(2 * n)
+    x0[:nr] = qr0
+    eps = 1e-7
+    A = np.column_stack([(f(x0 + eps * e) - f(x0 - eps * e)) / (2 * eps) for e in np.eye(2 * n)])
+    return float(np.linalg.eigvals(A).real.max())
+
+
+def test_end_point_rate_feedback_destabilises_a_single_flexible_link():
+    # physics of the non-collocated end point (EndPointController notes): with the SPEC's
+    # τX = Jrᵀ(−KpX δX − KvX Ẋ) the flexible mode of a slewing link gets a positive real part
+    # (measured +1.35 … +42 1/s for these gains, no gravity); using only the rigid part of the
+    # velocity, Jr q̇r, the small-gain loop is stable (−0.94 1/s at (5, 1)).
+    model = _one_flexible_link(gravity=(0.0, 0.0, 0.0))
+    cm = LagrangeControllerModel(model)
+    for kp, kv in ((5.0, 1.0), (100.0, 40.0), (400.0, 80.0)):
+        ctl = EndPointController(cm, [0.5], kp, kv)
+        assert _linearised_closed_loop_max_real(model, ctl, [0.5]) > 0.5
+    rigid = EndPointController(cm, [0.5], 5.0, 1.0, velocity="rigid")
+    assert _linearised_closed_loop_max_real(model, rigid, [0.5]) < -0.5
+
+
 def test_end_point_control_on_rigid_arm_converges_to_target():
     arm = Rigid2R()
     qrd = np.array([0.6, 0.9])
@@ -429,3 +459,11 @@ def test_hook_stops_on_non_finite_torque():
     exu.SolveDynamic(mbs, s)
     assert hook.failure is not None and "non-finite" in hook.failure
     assert len(hook.times) == 11
+
+
+def test_as_plant_law_wraps_a_measure():
+    from flexexu.control import as_plant_law
+
+    law = as_plant_law(PDController(2.0, 0.5, [1.0]), lambda t, s: MeasuredState(t, [s[0]], [s[1]]))
+    # τ = Kp (1 − 0.25) + Kv (0 − 2) = 1.5 − 1.0
+    assert law(0.0, (0.25, 2.0)).tolist() == [0.5]
