@@ -4,7 +4,11 @@ Time integration
 ----------------
 Generalized-α (``exu.MainSolverImplicitSecondOrder``), spectral radius ρ∞ = 0.7 by default,
 modified Newton with ``absoluteTolerance = 1e-8`` and ``relativeTolerance = 1e-6`` (the Exudyn
-defaults 1e-10/1e-8 stalled on this kind of model, EXUDYN_NOTES). The step h is the user's or,
+defaults 1e-10/1e-8 stalled on this kind of model, EXUDYN_NOTES), sparse LU for flexible
+models. Cost driver (measured on the two-panel array): modified Newton needs ~7 iterations per
+step, because the ANCF axial stiffness EA/l_e, which dominates the iteration matrix, rotates
+with the links and ages the reused Jacobian; a looser ``relative_tolerance`` (1e-5: ~5
+iterations, 3e-7 rad difference over 5 s) or a smaller EA (1e6) are the cheap levers. The step h is the user's or,
 for flexible links, ``2π / (steps_per_period · ω_r)`` with ω_r the highest clamped–free bending
 frequency of mode ``retained_modes`` over all links (the retained modes are resolved with
 ``steps_per_period`` steps per period, higher ones are damped by ρ∞ < 1). Rigid chains use
@@ -516,7 +520,8 @@ def simulate(
     rows_t, rows_q, rows_v = [], [], []
     solver = exu.MainSolverImplicitSecondOrder()
     t0 = 0.0
-    counters = {"segments": 0, "rejected_landing_steps": 0}
+    counters = {"segments": 0, "rejected_landing_steps": 0, "steps": 0, "newton_iterations": 0,
+                "jacobians": 0}
 
     if controller is not None:
         sos = exu.ConfigurationType.StartOfStep
@@ -565,6 +570,9 @@ def simulate(
         except Exception as exc:  # Exudyn raises on user-function errors
             raise SolverError(f"Exudyn solve from t = {t0:.6g} s failed: {exc}") from exc
         counters["segments"] += 1
+        counters["steps"] += solver.it.currentStepIndex
+        counters["newton_iterations"] += solver.it.newtonStepsCount
+        counters["jacobians"] += solver.it.newtonJacobiCount
         tt, qq, vv = model.recorded_states()
         if (not ok or solver.output.simulationStoppedByUser) and (
                 watch is None or watch.pending is None):
