@@ -301,6 +301,7 @@ class LagrangeControllerModel:
         return np.concatenate([qr, qf])
 
     def split_dynamics(self, qr, qr_dot, qf, qf_dot) -> SplitDynamics:
+        """Partitioned M, C, G, K; joint springs/dampers in Er, structural damping in Ef."""
         q = self._q(qr, qf)
         qd = self._q(qr_dot, qf_dot)
         m = self.model
@@ -312,6 +313,7 @@ class LagrangeControllerModel:
                              extra[:nr].copy(), extra[nr:].copy())
 
     def static_forces(self, qr, qf) -> tuple[np.ndarray, np.ndarray]:
+        """Gravity plus joint-spring forces (Sr, Sf) at (qr, qf), without ``K qf``."""
         q = self._q(qr, qf)
         nr = self.n_joints
         s = self.model.gravity_vector(q) + self.model.elastic_forces(q)
@@ -319,16 +321,20 @@ class LagrangeControllerModel:
         return s[:nr].copy(), s[nr:].copy()
 
     def stiffness(self) -> np.ndarray:
+        """K_ff (n_f, n_f)."""
         return np.asarray(self.model.Kff, dtype=float)
 
     def end_point(self, qr, qf) -> np.ndarray:
+        """Tool point [m] (world)."""
         return np.asarray(self.model.tool_position(self._q(qr, qf)), dtype=float)
 
     def end_point_velocity(self, qr, qf, qr_dot, qf_dot) -> np.ndarray:
+        """Tool velocity [m/s]."""
         return np.asarray(self.model.tool_velocity(self._q(qr, qf), self._q(qr_dot, qf_dot)),
                           dtype=float)
 
     def rigid_jacobian(self, qr) -> np.ndarray:
+        """Joint columns of the tool Jacobian at (qr, qf = 0) (3, n_r)."""
         return np.asarray(self.model.tool_jacobian(self._q(qr, None)), dtype=float)[:, : self.n_joints]
 
 

@@ -620,6 +620,7 @@ class FlexibleJointControllerModel:
         self.parameters = _check_params(params)
 
     def split_dynamics(self, qr, qr_dot, qf, qf_dot) -> SplitDynamics:
+        """Partitioned dynamics in (θm, δ) (class docstring)."""
         p = self.parameters
         jl = p.link_inertia_pivot
         th_l = float(qr[0]) + float(qf[0])
@@ -632,24 +633,29 @@ class FlexibleJointControllerModel:
         )
 
     def static_forces(self, qr, qf) -> tuple[np.ndarray, np.ndarray]:
+        """Gravity forces (Gr, Gf) = (c sin θl, c sin θl)."""
         g = self.parameters.gravity_moment * math.sin(float(qr[0]) + float(qf[0]))
         return np.array([g]), np.array([g])
 
     def stiffness(self) -> np.ndarray:
+        """K = [[Ks]]."""
         return np.array([[self.parameters.stiffness]])
 
     def end_point(self, qr, qf) -> np.ndarray:
+        """Link centre of mass [m]."""
         th = float(qr[0]) + float(qf[0])
         r = self.parameters.com_distance
         return np.array([r * math.sin(th), -r * math.cos(th)])
 
     def end_point_velocity(self, qr, qf, qr_dot, qf_dot) -> np.ndarray:
+        """Velocity of the link centre of mass [m/s]."""
         th = float(qr[0]) + float(qf[0])
         w = float(qr_dot[0]) + float(qf_dot[0])
         r = self.parameters.com_distance
         return np.array([r * math.cos(th) * w, r * math.sin(th) * w])
 
     def rigid_jacobian(self, qr) -> np.ndarray:
+        """∂X/∂θm at δ = 0 (2, 1)."""
         th = float(qr[0])
         r = self.parameters.com_distance
         return np.array([[r * math.cos(th)], [r * math.sin(th)]])

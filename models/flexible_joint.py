@@ -89,7 +89,7 @@ class FlexibleJointResult:
             "gravity_m_s2": p.gravity,
             "target_rad": self.target,
             "move_time_s": self.move_time,
-            "end_time_s": float(r.time[-1]),
+            "end_time_s": round(float(r.time[-1]), 9),
             "step_s": r.step,
             "bandwidth_rad_s": self.bandwidth,
             "final_link_error_rad": float(r.theta_l[-1] - self.target),
