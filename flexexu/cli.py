@@ -124,6 +124,12 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
     return int(module.calibrate_cli(p.parse_args(args.rest)) or 0)
 
 
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from flexexu import bench
+
+    return int(bench.cli(args) or 0)
+
+
 def _cmd_validate(args: argparse.Namespace) -> int:
     from flexexu.validation import run_suite
 
@@ -166,6 +172,10 @@ def _build_parser() -> _Parser:
     c.add_argument("model", help="one of: " + ", ".join(MODELS))
     c.add_argument("rest", nargs=argparse.REMAINDER, help="calibration options")
     c.set_defaults(func=_cmd_calibrate)
+
+    b = sub.add_parser("bench", help="benchmarks: simulated seconds per wall second, etc.")
+    b.add_argument("--json", action="store_true", help="print the results as JSON on stdout")
+    b.set_defaults(func=_cmd_bench, bench_parser=b)
 
     v = sub.add_parser("validate", help="run the cross-check suite and write the report")
     v.add_argument("--out", type=Path, required=True, help="output folder for the report")
