@@ -106,6 +106,7 @@ __all__ = [
     "TwoStageController",
     "ackermann_gain",
     "as_plant_law",
+    "full_state_law",
     "attach_controller",
     "gain_matrix",
     "generalized_alpha_parameters",
@@ -855,6 +856,33 @@ def as_plant_law(controller: Controller | Callable[[MeasuredState], Sequence[flo
 
     def law(t, plant_state):
         return np.asarray(controller(measure(t, plant_state)), dtype=float)
+
+    return law
+
+
+def full_state_law(controller: Controller | Callable[[MeasuredState], Sequence[float]],
+                   n_joints: int) -> Callable[[float, np.ndarray, np.ndarray], np.ndarray]:
+    """Wrap a controller as ``law(t, q, q̇) -> τ`` with ``q = (qr, qf)`` (all coordinates).
+
+    This is the signature of :func:`flexexu.lagrange.simulator.simulate`: the controller sees
+    the model's own joint and flexible coordinates (no estimation).
+
+    Parameters
+    ----------
+    controller : Controller or callable
+    n_joints : int
+        n_r: the first n_r entries of q are the joints.
+    """
+    nr = require_int_at_least("n_joints", n_joints, 1)
+    if not callable(controller):
+        raise ValueError(f"controller = {controller!r} must be callable")
+
+    def law(t, q, qd):
+        q = np.asarray(q, dtype=float)
+        qd = np.asarray(qd, dtype=float)
+        state = MeasuredState.from_arrays(t, q[:nr].copy(), qd[:nr].copy(), q[nr:].copy(),
+                                          qd[nr:].copy())
+        return np.asarray(controller(state), dtype=float)
 
     return law
 

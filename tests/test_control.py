@@ -178,6 +178,24 @@ def test_computed_torque_on_lagrangian_model_gives_error_dynamics():
     assert np.max(np.abs(x[:, 1:model.n])) > 1e-3
 
 
+def test_the_same_law_runs_on_the_lagrangian_simulator():
+    sim = pytest.importorskip("flexexu.lagrange.simulator")
+    from flexexu.control import full_state_law
+
+    model = _one_flexible_link()
+    ref = RestToRest(0.0, 0.9, 0.6)
+    lam = -10.0
+    ctl = ComputedTorqueController(LagrangeControllerModel(model), ref, kp=lam**2, kv=-2 * lam)
+    q0 = np.zeros(model.n)
+    q0[0], q0[1] = 0.04, 0.01
+    t = np.linspace(0.0, 0.8, 41)
+    res = sim.simulate(model, 0.8, q0=q0, controller=full_state_law(ctl, model.nr), t_eval=t,
+                       integrator="DOP853", rtol=1e-11, atol=1e-12)
+    e = ref.position(res.t)[:, None] - res.q[:, :1]
+    # continuous evaluation, model = plant: ë + Kv ė + Kp e = 0 to integrator precision
+    assert np.max(np.abs(e - _critically_damped_error(res.t, np.array([-0.04]), np.zeros(1), lam))) < 1e-9
+
+
 def test_zero_dynamics_at_fixed_joints_are_undamped_and_bounded():
     # one mode: the zero dynamics at fixed joints are then a 1-DOF conservative oscillator
     # (the 2-mode case costs 30 s of integration for the same statement)
