@@ -119,3 +119,63 @@ def test_simulator_rejects_bad_input():
         simulate(m, -1.0)
     with pytest.raises(ValueError, match="non-finite"):
         simulate(m, 0.01, controller=lambda t, q, qd: np.full(3, np.nan), integrator="DOP853")
+
+
+def test_joint_lock_conserves_angular_momentum_about_joint_1():
+    # SPEC §8: across the plastic lock of joint 2 the impulse is internal, so the angular
+    # momentum about joint 1 — the momentum conjugate to θ1, (M q̇)_1 — is conserved (1e-12
+    # relative), joint 2's rate is zero after it, and kinetic energy is lost, not gained.
+    from flexexu.lagrange import TwoPanelArrayParams, lock_joints
+
+    p = TwoPanelArrayParams(tip_masses=(0.05, 0.02), hub_inertias=(1e-3, 5e-4))
+    m = build_two_panel_array(p, discretisation="fem", count=2)
+    rng = np.random.default_rng(0)
+    q = m.coordinates(joints=[0.8, 0.05], flex=1e-3 * rng.normal(size=m.nf))
+    qd = np.concatenate([[0.4, -1.5], 0.05 * rng.normal(size=m.nf)])
+    lk = lock_joints(m, q, qd, [1])
+    before = (m.mass_matrix(q) @ qd)[0]
+    after = (m.mass_matrix(q) @ lk.qdot)[0]
+    assert after == pytest.approx(before, rel=1e-12)
+    assert lk.qdot[1] == 0.0 and lk.impulse[0] == 0.0 and lk.impulse[1] != 0.0
+    assert lk.energy_loss > 0.0
+    assert m.kinetic_energy(q, lk.qdot) == pytest.approx(m.kinetic_energy(q, qd) - lk.energy_loss, rel=1e-12)
+
+
+def test_held_joint_simulation_conserves_energy_and_keeps_the_joint():
+    # After the joint-2 lock (stage 2 of SPEC §8) the pair swings on hinge 1's spring with
+    # joint 2 held: θ2 stays at its value, and T + V (springs and strain) is conserved to
+    # the integrator's tolerance (1e-8 of the energy).
+    from flexexu.lagrange import TwoPanelArrayParams, lock_joints
+
+    p = TwoPanelArrayParams(tip_masses=(0.05, 0.02))
+    m = build_two_panel_array(p, discretisation="fem", count=2)
+    q = m.coordinates(joints=[0.8, 0.0])
+    qd = m.coordinates(joints=[0.4, -1.5])
+    lk = lock_joints(m, q, qd, [1])
+    r = simulate(m, 0.2, q, lk.qdot, held_joints=[False, True], integrator="DOP853", rtol=1e-10, atol=1e-12)
+    assert np.all(r.qr[:, 1] == 0.0)
+    E = r.total_energy
+    assert np.abs(E - E[0]).max() <= 1e-8 * E[0]
+    assert np.ptp(r.qr[:, 0]) > 0.01
+    with pytest.raises(ValueError, match="lock_joints"):
+        simulate(m, 0.01, q, qd, held_joints=[False, True])
+
+
+def test_slewing_link_matches_hub_mounted_fem():
+    # One link on a free hub (J = 0.05 kg m²) with a tip body: the free-joint frequencies
+    # of the Lagrangian FEM model equal flexexu.fem's hub-mounted chain with the same
+    # elements (1e-9); AMM with 4 clamped–mass shapes approaches them from above (measured
+    # 0.8e-6 … 1.2e-6 against 40 elements; tolerance 5e-6).
+    from flexexu.beam import TipBody
+    from flexexu.fem import BeamChainFEM, HubBase, Segment
+    from flexexu.lagrange import build_slewing_link, mechanism_modes
+
+    beam = BeamProperties(1.0, 0.331, 1165.4916)
+    tip = TipBody(0.1, 0.002, 0.005)
+    fem = build_slewing_link(beam, 0.05, tip, "fem", 4)
+    got = mechanism_modes(fem, joints="free").omega_rad_s
+    ref = BeamChainFEM([Segment(beam, 4)], None, HubBase(inertia=0.05), tip).modes(8).omega_rad_s
+    assert np.allclose(got, ref[: len(got)], rtol=1e-9)
+    amm = mechanism_modes(build_slewing_link(beam, 0.05, tip, "amm", 4), joints="free", count=2).omega_rad_s
+    fine = BeamChainFEM([Segment(beam, 40)], None, HubBase(inertia=0.05), tip).modes(2).omega_rad_s
+    assert np.all(amm >= fine * (1 - 1e-9)) and np.allclose(amm, fine, rtol=5e-6)

@@ -7,9 +7,12 @@ controller quantities, a simulator and the whole-mechanism modes.
 from flexexu.lagrange.arms import (
     ThreeRArmParams,
     TwoPanelArrayParams,
+    build_slewing_link,
     build_three_r_arm,
     build_two_panel_array,
+    slewing_link_spec,
     three_r_arm_spec,
+    tip_rigid_body,
     two_panel_array_spec,
 )
 from flexexu.lagrange.controller_terms import (
@@ -35,7 +38,13 @@ from flexexu.lagrange.parameters import (
     RigidLink,
 )
 from flexexu.lagrange.shapes import LinkBasis, amm_basis, fem_basis
-from flexexu.lagrange.simulator import INTEGRATORS, SimulationResult, simulate
+from flexexu.lagrange.simulator import (
+    INTEGRATORS,
+    LockResult,
+    SimulationResult,
+    lock_joints,
+    simulate,
+)
 
 __all__ = [
     "INTEGRATORS",
@@ -50,6 +59,7 @@ __all__ = [
     "FrameSet",
     "Hub",
     "LinkBasis",
+    "LockResult",
     "RigidBody",
     "RigidLink",
     "ScrewSet",
@@ -58,6 +68,7 @@ __all__ = [
     "TwoPanelArrayParams",
     "amm_basis",
     "build_model",
+    "build_slewing_link",
     "build_three_r_arm",
     "build_two_panel_array",
     "closed_loop_frequency_matrix",
@@ -67,6 +78,7 @@ __all__ = [
     "fem_basis",
     "gravity_stiffness",
     "inaccessible_coordinates",
+    "lock_joints",
     "mechanism_modes",
     "outboard_moments",
     "rigid_jacobian",
@@ -74,7 +86,9 @@ __all__ = [
     "rot_y",
     "rot_z",
     "simulate",
+    "slewing_link_spec",
     "static_deflection",
     "three_r_arm_spec",
+    "tip_rigid_body",
     "two_panel_array_spec",
 ]

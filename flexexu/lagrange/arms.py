@@ -34,7 +34,7 @@ import math
 from dataclasses import dataclass, field
 
 from flexexu._checks import require_finite, require_nonnegative, require_positive
-from flexexu.beam import BeamProperties
+from flexexu.beam import BeamProperties, TipBody
 from flexexu.lagrange.model import ChainModel, build_model
 from flexexu.lagrange.parameters import (
     ChainSpec,
@@ -48,9 +48,12 @@ from flexexu.lagrange.parameters import (
 __all__ = [
     "ThreeRArmParams",
     "TwoPanelArrayParams",
+    "build_slewing_link",
     "build_three_r_arm",
     "build_two_panel_array",
+    "slewing_link_spec",
     "three_r_arm_spec",
+    "tip_rigid_body",
     "two_panel_array_spec",
 ]
 
@@ -322,3 +325,57 @@ def build_two_panel_array(
 ) -> ChainModel:
     """The two-panel array of SPEC §8 as a :class:`ChainModel` (see :func:`two_panel_array_spec`)."""
     return build_model(two_panel_array_spec(params, discretisation, count, rigid))
+
+
+def tip_rigid_body(tip: TipBody) -> RigidBody:
+    """The rigid body (in a link's tip frame) that has a :class:`TipBody`'s mass, first
+    moment along the link axis and rotary inertia about the tip (both bending axes)."""
+    if not isinstance(tip, TipBody):
+        raise ValueError(f"tip = {tip!r} must be a TipBody")
+    if tip.mass == 0.0:
+        return RigidBody(0.0, (0.0, 0.0, 0.0), (0.0, tip.inertia, tip.inertia))
+    offset = tip.first_moment / tip.mass
+    icm = max(tip.inertia - tip.mass * offset**2, 0.0)
+    return RigidBody(tip.mass, (offset, 0.0, 0.0), (0.0, icm, icm))
+
+
+def slewing_link_spec(
+    beam: BeamProperties,
+    hub_inertia: float = 0.0,
+    tip: TipBody | None = None,
+    discretisation: str = "amm",
+    count: int = 4,
+    spatial: bool = False,
+) -> ChainSpec:
+    """One flexible link on a hub turning about the vertical z axis (horizontal plane, so
+    gravity does not act in the plane of motion and is left out).
+
+    Parameters
+    ----------
+    beam : BeamProperties
+    hub_inertia : float
+        Hub rotary inertia about the joint axis [kg m²], >= 0.
+    tip : TipBody, optional
+        Payload at the link end (mass, inertia about the end, first moment).
+    discretisation, count : as :class:`FlexibleLink`
+    spatial : bool
+        Also the out-of-plane bending direction.
+    """
+    body = tip_rigid_body(tip) if tip is not None else RigidBody()
+    joint = DHJoint(hub=Hub(inertia=require_nonnegative("hub_inertia", hub_inertia)))
+    link = FlexibleLink(beam, discretisation, count, tip=body)
+    return ChainSpec(joints=(joint,), links=(link,), spatial=spatial, name="slewing-link")
+
+
+def build_slewing_link(
+    beam: BeamProperties,
+    hub_inertia: float = 0.0,
+    tip: TipBody | None = None,
+    discretisation: str = "amm",
+    count: int = 4,
+    spatial: bool = False,
+) -> ChainModel:
+    """The single slewing link of :func:`slewing_link_spec` as a :class:`ChainModel`
+    (coordinates: hub angle θ [rad], then the link's flexible coordinates; tip deflection
+    ``model.deflection(q, 0, beam.length)``)."""
+    return build_model(slewing_link_spec(beam, hub_inertia, tip, discretisation, count, spatial))

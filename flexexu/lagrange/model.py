@@ -486,14 +486,22 @@ class ChainModel:
         """Joint and structural damping forces ``D q̇`` (N,)."""
         return self.damping_matrix @ self._check(qd, "qd")
 
-    def accelerations(self, q, qd, tau) -> np.ndarray:
-        """q̈ from ``M q̈ = [τ; 0] − C q̇ − G − K (q − rest) − D q̇`` (N,)."""
+    def accelerations(self, q, qd, tau, free=None) -> np.ndarray:
+        """q̈ from ``M q̈ = [τ; 0] − C q̇ − G − K (q − rest) − D q̇`` (N,).
+
+        ``free``: optional index array of the coordinates that move; the others are held
+        (locked joints, q̈ = 0) and their equations give the reaction, not an acceleration.
+        """
         t = self.dynamics(q, qd)
         rhs = self._K_rest - t.c - t.G - self.K @ np.asarray(q, dtype=float)
         if self._has_damping:
             rhs -= self.damping_matrix @ qd
         rhs[: self.nr] += tau
-        return np.linalg.solve(t.M, rhs)
+        if free is None:
+            return np.linalg.solve(t.M, rhs)
+        out = np.zeros(self.n)
+        out[free] = np.linalg.solve(t.M[np.ix_(free, free)], rhs[free])
+        return out
 
     # ------------------------------------------------------------ energies
     def kinetic_energy(self, q, qd) -> float:

@@ -29,7 +29,7 @@ from scipy.integrate import solve_ivp
 from flexexu._checks import require_int_at_least, require_positive
 from flexexu.lagrange.model import ChainModel
 
-__all__ = ["INTEGRATORS", "SimulationResult", "simulate"]
+__all__ = ["INTEGRATORS", "LockResult", "SimulationResult", "lock_joints", "simulate"]
 
 INTEGRATORS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA", "newmark")
 
@@ -109,6 +109,7 @@ def simulate(
     atol: float = 1e-10,
     max_step: float | None = None,
     newmark_step: float | None = None,
+    held_joints=None,
 ) -> SimulationResult:
     """Integrate the model from (q0, q̇0) over [0, t_final] under a controller.
 
@@ -155,11 +156,77 @@ def simulate(
         raise ValueError(f"q0 and qd0 must have shape ({n},); got {q0.shape} and {qd0.shape}")
     if control_period is not None:
         control_period = require_positive("control_period", control_period)
+    free = _free_indices(model, held_joints)
+    if free is not None and np.any(qd0[np.setdiff1d(np.arange(n), free)] != 0.0):
+        raise ValueError("qd0 has a non-zero rate on a held joint: apply lock_joints() first")
     if integrator == "newmark":
-        return _simulate_newmark(model, t_final, q0, qd0, controller, control_period, t_eval, newmark_step)
+        return _simulate_newmark(
+            model, t_final, q0, qd0, controller, control_period, t_eval, newmark_step, free
+        )
     return _simulate_ivp(
-        model, t_final, q0, qd0, controller, control_period, t_eval, integrator, rtol, atol, max_step
+        model, t_final, q0, qd0, controller, control_period, t_eval, integrator, rtol, atol, max_step, free
     )
+
+
+def _free_indices(model: ChainModel, held_joints):
+    if held_joints is None:
+        return None
+    held = np.asarray(held_joints, dtype=bool).ravel()
+    if held.shape != (model.nr,):
+        raise ValueError(f"held_joints = {held_joints!r} must have {model.nr} booleans")
+    if not held.any():
+        return None
+    return np.concatenate([np.flatnonzero(~held), np.arange(model.nr, model.n)])
+
+
+@dataclass(frozen=True)
+class LockResult:
+    """A plastic, instantaneous lock of joints (SPEC §8).
+
+    Attributes
+    ----------
+    qdot : (N,) rates after the lock (zero on the locked joints)
+    impulse : (n_r,) angular impulses on the joints [N m s] (non-zero on the locked ones)
+    energy_loss : float
+        Kinetic energy dissipated by the lock [J], >= 0.
+    """
+
+    qdot: np.ndarray
+    impulse: np.ndarray
+    energy_loss: float
+
+
+def lock_joints(model: ChainModel, q, qd, joints) -> LockResult:
+    """Lock the given joints instantly and plastically: ``q⁺ = q⁻``, ``M(q) Δq̇ = H`` with the
+    impulse H acting on the locking joints only and ``q̇⁺ = 0`` there (SPEC §8).
+
+    Parameters
+    ----------
+    model : ChainModel
+    q, qd : array_like (N,)
+        State just before the lock.
+    joints : sequence of int
+        Indices of the joints that lock.
+    """
+    q = np.asarray(q, dtype=float)
+    qd = np.asarray(qd, dtype=float)
+    idx = np.asarray(joints, dtype=int).ravel()
+    if idx.size == 0 or np.any(idx < 0) or np.any(idx >= model.nr):
+        raise ValueError(f"joints = {joints!r} must be indices of joints (0 … {model.nr - 1})")
+    M = model.mass_matrix(q)
+    # Unknowns: Δq̇ (N) and λ (k): M Δq̇ − E λ = 0, Eᵀ (q̇ + Δq̇) = 0.
+    n, k = model.n, idx.size
+    E = np.zeros((n, k))
+    E[idx, np.arange(k)] = 1.0
+    A = np.block([[M, -E], [E.T, np.zeros((k, k))]])
+    b = np.concatenate([np.zeros(n), -qd[idx]])
+    sol = np.linalg.solve(A, b)
+    qd_plus = qd + sol[:n]
+    qd_plus[idx] = 0.0
+    impulse = np.zeros(model.nr)
+    impulse[idx] = sol[n:]
+    loss = 0.5 * float(qd @ M @ qd - qd_plus @ M @ qd_plus)
+    return LockResult(qd_plus, impulse, loss)
 
 
 def _outputs(model, t, Y, taus, info) -> SimulationResult:
@@ -187,7 +254,7 @@ def _outputs(model, t, Y, taus, info) -> SimulationResult:
     )
 
 
-def _simulate_ivp(model, t_final, q0, qd0, controller, period, t_eval, method, rtol, atol, max_step):
+def _simulate_ivp(model, t_final, q0, qd0, controller, period, t_eval, method, rtol, atol, max_step, free):
     n, nr = model.n, model.nr
     K, D = model.K, model.damping_matrix
     nfev = [0]
@@ -196,7 +263,7 @@ def _simulate_ivp(model, t_final, q0, qd0, controller, period, t_eval, method, r
         q, qd = y[:n], y[n : 2 * n]
         tau = tau_held if tau_held is not None else _torque(controller, t, q, qd, nr)
         nfev[0] += 1
-        qdd = model.accelerations(q, qd, tau)
+        qdd = model.accelerations(q, qd, tau, free)
         out = np.empty_like(y)
         out[:n] = qd
         out[n : 2 * n] = qdd
@@ -206,7 +273,9 @@ def _simulate_ivp(model, t_final, q0, qd0, controller, period, t_eval, method, r
 
     def jac(t, y, tau_held):
         q = y[:n]
-        Minv = np.linalg.inv(model.mass_matrix(q))
+        Minv = np.zeros((n, n))
+        fr = np.arange(n) if free is None else free
+        Minv[np.ix_(fr, fr)] = np.linalg.inv(model.mass_matrix(q)[np.ix_(fr, fr)])
         J = np.zeros((2 * n + 2, 2 * n + 2))
         J[:n, n : 2 * n] = np.eye(n)
         J[n : 2 * n, :n] = -Minv @ K
@@ -268,8 +337,9 @@ def _simulate_ivp(model, t_final, q0, qd0, controller, period, t_eval, method, r
     return _outputs(model, np.array(out_t), np.array(out_y), out_tau, info)
 
 
-def _simulate_newmark(model, t_final, q0, qd0, controller, period, t_eval, h):
+def _simulate_newmark(model, t_final, q0, qd0, controller, period, t_eval, h, free):
     nr = model.nr
+    fr = np.arange(model.n) if free is None else free
     K, D, rest = model.K, model.damping_matrix, model.rest
     if h is None:
         h = period if period is not None else t_final / 1000.0
@@ -291,7 +361,8 @@ def _simulate_newmark(model, t_final, q0, qd0, controller, period, t_eval, h):
     t = 0.0
     tau = _torque(controller, 0.0, q, v, nr)
     M, f = residual_terms(q, v, tau)
-    a = np.linalg.solve(M, f)
+    a = np.zeros(model.n)
+    a[fr] = np.linalg.solve(M[np.ix_(fr, fr)], f[fr])
     w_in = w_d = 0.0
     ts, Ys, taus = [0.0], [np.concatenate([q, v, [0.0, 0.0]])], [tau.copy()]
     newton_total = 0
@@ -311,8 +382,8 @@ def _simulate_newmark(model, t_final, q0, qd0, controller, period, t_eval, h):
             vn = v + 0.5 * hk * (a + an)
             Mn, fn = residual_terms(qn, vn, tau)
             r = Mn @ an - fn
-            da = np.linalg.solve(S + (Mn - M), -r)
-            an += da
+            da = np.linalg.solve((S + (Mn - M))[np.ix_(fr, fr)], -r[fr])
+            an[fr] += da
             newton_total += 1
             if np.linalg.norm(da) <= 1e-10 * max(np.linalg.norm(an), 1.0):
                 break
