@@ -288,12 +288,20 @@ def test_tool_at_zero_configuration_of_three_r_arm():
     m = build_three_r_arm(discretisation="amm", count=2, spatial=True)
     assert np.allclose(m.tool_position(m.zero_state()), [2.0, 0.0, 0.12], atol=1e-14)
     assert np.allclose(m.tool_position(m.coordinates(joints=[0.3, math.pi / 2, 0.0])), [0.0, 0.0, 2.12], atol=1e-14)
-    # Hubs: joint 1's 0.4 kg m² about the vertical; joints 2, 3 (3.275 each) about the
-    # horizontal axes: M_11 = 0.4 + ∫ρA x² + payload·4 and M_22 = 2·3.275 + the same.
+    # Hubs: joint 1's 0.4 kg m² about the vertical; hubs 2, 3 (3.275 each, isotropic by
+    # default) turn about the horizontal joint axes and, with joint 1, about the vertical:
+    # M_11 = 0.4 + 2·3.275 + ∫ρA x² + payload·4 and M_22 = 2·3.275 + the same; with
+    # axial-only hubs M_11 loses the 2·3.275.
+    from flexexu.lagrange import ThreeRArmParams
+
     M = m.mass_matrix(m.zero_state())
     arm = 0.331 * (8.0 / 3.0) + 0.1 * 4.0
-    assert M[0, 0] == pytest.approx(0.4 + arm, rel=1e-12)
+    assert M[0, 0] == pytest.approx(0.4 + 2 * 3.275 + arm, rel=1e-12)
     assert M[1, 1] == pytest.approx(2 * 3.275 + arm, rel=1e-12)
+    axial = build_three_r_arm(ThreeRArmParams(hub_transverse_inertias=(0.0, 0.0, 0.0)), "amm", 2)
+    Ma = axial.mass_matrix(axial.zero_state())
+    assert Ma[0, 0] == pytest.approx(0.4 + arm, rel=1e-12)
+    assert Ma[1, 1] == pytest.approx(2 * 3.275 + arm, rel=1e-12)
 
 
 def test_planar_three_r_arm_is_the_v_block_of_the_spatial_one():

@@ -102,20 +102,22 @@ def test_single_link_fem_equals_fem_module_and_converges_to_roots():
     assert slope == pytest.approx(-4.0, abs=0.3)
 
 
-def test_three_r_arm_locked_fem_equals_beam_chain_fem_both_planes():
+@pytest.mark.parametrize("transverse", [0.0, 1.5])
+def test_three_r_arm_locked_fem_equals_beam_chain_fem_both_planes(transverse):
     # Joints held at θ3 = 0: links 2, 3 form a straight 2 m beam clamped at joint 2, with
-    # hub 3 at the middle (3.275 kg m² about the joint axis: in-plane only, its transverse
-    # inertia is 0) and the 0.1 kg payload at the end. The spatial Lagrangian FEM model must
-    # give the union of BeamChainFEM's in-plane and out-of-plane spectra (same elements:
-    # round-off, 1e-9).
+    # hub 3 at the middle (3.275 kg m² about the joint axis, acting in-plane; its
+    # transverse inertia acting out of plane) and the 0.1 kg payload at the end. The
+    # spatial Lagrangian FEM model must give the union of BeamChainFEM's in-plane and
+    # out-of-plane spectra (same elements: round-off, 1e-9).
     ne = 3
-    m = build_three_r_arm(discretisation="fem", count=ne, spatial=True)
+    p = ThreeRArmParams(hub_transverse_inertias=(0.4, 3.275, transverse))
+    m = build_three_r_arm(p, discretisation="fem", count=ne, spatial=True)
     got = mechanism_modes(m, q=[0.7, 0.0, 0.0], joints="locked").omega_rad_s
     inplane = BeamChainFEM(
         [Segment(BEAM, ne), Segment(BEAM, ne)], [Junction(inertia_outer=3.275)], ClampedBase(), TipBody(0.1)
     ).modes(4 * ne)
     outplane = BeamChainFEM(
-        [Segment(BEAM, ne), Segment(BEAM, ne)], [Junction()], ClampedBase(), TipBody(0.1)
+        [Segment(BEAM, ne), Segment(BEAM, ne)], [Junction(inertia_outer=transverse)], ClampedBase(), TipBody(0.1)
     ).modes(4 * ne)
     ref = np.sort(np.concatenate([inplane.omega_rad_s, outplane.omega_rad_s]))
     assert len(got) == len(ref) == 8 * ne

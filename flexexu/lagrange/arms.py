@@ -14,11 +14,16 @@
   deflection (link frame y) lies in the vertical plane of joints 2, 3 (in-plane bending,
   about the joint axes); w (link frame z, spatial model only) is out of that plane.
 * Payload 0.1 kg: a point mass at the tip of link 3, which is also the tool point.
-* Joint rotary inertias 0.4, 3.275, 3.275 kg m²: hub j rotates with link j and its inertia
-  acts about joint j's axis (z_j) with the hub's absolute angular velocity (SPEC §6,
-  ``½ Ωᵀ I Ω``). Hub 1 thus acts about the vertical, hubs 2 and 3 about the horizontal
-  joint axes; hub 3 sits on link 2's tip and loads its in-plane tip slope. The source gives
-  no hub masses and no inertia about other axes: both default to 0 (parameters).
+* Joint rotary inertias 0.4, 3.275, 3.275 kg m²: hub j rotates with link j, sits at joint j
+  and its kinetic energy is ``½ Ωᵀ I Ω`` with the hub's absolute angular velocity Ω
+  (SPEC §6). The given value is the inertia about joint j's axis z_j (hub 1: the vertical;
+  hubs 2, 3: the horizontal joint axes). The source's ``I`` is one scalar per joint, so by
+  default the hubs are isotropic (the same value about x_j, y_j) — the reading of the
+  Exudyn plant :mod:`flexexu.arm3d`, so both models describe the same arm. Consequences:
+  hub 3 sits on link 2's tip and loads both of its tip slopes (in-plane with 3.275 kg m²
+  about z₃, out-of-plane with 3.275 about y₃); hubs 2 and 3 add to joint 1's inertia. Set
+  ``hub_transverse_inertias`` to (0, 0, 0) for hubs that have inertia about their own axis
+  only. The source gives no hub masses: default 0.
 
 Two-panel array of SPEC §8
 --------------------------
@@ -104,7 +109,7 @@ class ThreeRArmParams:
     payload_mass: float = 0.1
     hub_inertias: tuple = (0.4, 3.275, 3.275)
     hub_masses: tuple = (0.0, 0.0, 0.0)
-    hub_transverse_inertias: tuple = (0.0, 0.0, 0.0)
+    hub_transverse_inertias: tuple | None = None
     gravity: float = 9.81
 
     def __post_init__(self) -> None:
@@ -113,8 +118,15 @@ class ThreeRArmParams:
         if not isinstance(self.link_beam, BeamProperties):
             raise ValueError(f"link_beam = {self.link_beam!r} must be a BeamProperties")
         object.__setattr__(self, "payload_mass", require_nonnegative("payload_mass", self.payload_mass))
-        for name in ("hub_inertias", "hub_masses", "hub_transverse_inertias"):
+        for name in ("hub_inertias", "hub_masses"):
             object.__setattr__(self, name, _triple(name, getattr(self, name), require_nonnegative))
+        if self.hub_transverse_inertias is None:
+            object.__setattr__(self, "hub_transverse_inertias", self.hub_inertias)
+        object.__setattr__(
+            self,
+            "hub_transverse_inertias",
+            _triple("hub_transverse_inertias", self.hub_transverse_inertias, require_nonnegative),
+        )
         object.__setattr__(self, "gravity", require_nonnegative("gravity", self.gravity))
 
     def scaled(self, mass_factor: float = 1.0, stiffness_factor: float = 1.0) -> ThreeRArmParams:
