@@ -218,3 +218,24 @@ def test_gravity_stiffness_gives_the_pendulum_frequency():
     assert hang.omega_rad_s[0] == pytest.approx(math.sqrt(3 * g / (2 * l)), rel=1e-7)
     up = mechanism_modes(m, q=[math.pi / 2], joints="free", gravity=True)
     assert up.info["unstable_modes"] == 1 and len(up.omega_rad_s) == 0
+
+
+def test_three_r_arm_locked_modes_match_the_exudyn_plant():
+    # Cross-check with the Exudyn plant (flexexu.arm3d, ANCF cables, same axes, isotropic
+    # hubs) at its default pose (0, π/4, −π/2), joints locked, no gravity, 4 elements per
+    # link in both. The only modelling difference is the cables' axial flexibility (this
+    # model's links are axially rigid): the deviation falls as 1/EA — measured 3.8e-3 on
+    # mode 7 at EA = 1e7 N and 3.8e-5 at 1e9 N. Tolerance 1e-4 at EA = 1e9 on the first 8
+    # modes, and a ratio of 100 ± 10 between the two EA on the most axial-coupled mode.
+    arm3d = pytest.importorskip("flexexu.arm3d")
+    q = [0.0, 0.25 * math.pi, -0.5 * math.pi]
+    lg = mechanism_modes(build_three_r_arm(discretisation="fem", count=4, spatial=True), q=q, joints="locked", count=8)
+    devs = []
+    for ea in (1e7, 1e9):
+        b = BeamProperties(1.0, 0.331, 1165.4916, EA=ea)
+        om = np.asarray(arm3d.arm_modes(arm3d.ThreeRArmParameters(gravity=0.0, link2=b, link3=b)).omega_rad_s)
+        om = om[om > 1.0][:8]  # drop the zero (constraint) eigenvalues
+        devs.append(om / lg.omega_rad_s - 1)
+    assert np.all(np.abs(devs[1]) <= 1e-4)
+    k = int(np.argmax(np.abs(devs[0])))
+    assert devs[0][k] / devs[1][k] == pytest.approx(100.0, rel=0.1)
