@@ -239,3 +239,22 @@ def test_three_r_arm_locked_modes_match_the_exudyn_plant():
     assert np.all(np.abs(devs[1]) <= 1e-4)
     k = int(np.argmax(np.abs(devs[0])))
     assert devs[0][k] / devs[1][k] == pytest.approx(100.0, rel=0.1)
+
+
+def test_mechanism_model_for_the_cli():
+    # The CLI entry: named mechanism + method + count + JSON parameters → ChainModel →
+    # ModalResult with the method label; unknown names and keys are rejected.
+    from flexexu.lagrange import mechanism_model
+
+    m = mechanism_model("solar-panel", "lagrange-fem", 2, params={"tip_masses": [0.05, 0.02]})
+    assert m.spec.links[0].tip.mass == 0.05
+    r = mechanism_modes(m, q=[math.pi / 2, 0.0], joints="locked", count=2)
+    assert r.method == "lagrange-fem" and r.elements == 2 and len(r.omega_rad_s) == 2
+    arm = mechanism_model("three-r-arm", "lagrange-amm", 2, params={"link_beam": {"length": 1.0, "rhoA": 0.331, "EI": 2000.0}})
+    assert arm.spec.links[1].beam.EI == 2000.0 and arm.method == "lagrange-amm"
+    with pytest.raises(ValueError, match="unknown ThreeRArmParams"):
+        mechanism_model("three-r-arm", params={"payload": 1.0})
+    with pytest.raises(ValueError, match="name"):
+        mechanism_model("four-r-arm")
+    with pytest.raises(ValueError, match="method"):
+        mechanism_model("three-r-arm", method="ancf")

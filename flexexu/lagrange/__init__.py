@@ -5,11 +5,13 @@ controller quantities, a simulator and the whole-mechanism modes.
 """
 
 from flexexu.lagrange.arms import (
+    MECHANISMS,
     ThreeRArmParams,
     TwoPanelArrayParams,
     build_slewing_link,
     build_three_r_arm,
     build_two_panel_array,
+    mechanism_model,
     slewing_link_spec,
     three_r_arm_spec,
     tip_rigid_body,
@@ -48,6 +50,7 @@ from flexexu.lagrange.simulator import (
 
 __all__ = [
     "INTEGRATORS",
+    "MECHANISMS",
     "ChainKinematics",
     "ChainModel",
     "ChainSpec",
@@ -79,6 +82,7 @@ __all__ = [
     "gravity_stiffness",
     "inaccessible_coordinates",
     "lock_joints",
+    "mechanism_model",
     "mechanism_modes",
     "outboard_moments",
     "rigid_jacobian",

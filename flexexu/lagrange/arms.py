@@ -51,11 +51,13 @@ from flexexu.lagrange.parameters import (
 )
 
 __all__ = [
+    "MECHANISMS",
     "ThreeRArmParams",
     "TwoPanelArrayParams",
     "build_slewing_link",
     "build_three_r_arm",
     "build_two_panel_array",
+    "mechanism_model",
     "slewing_link_spec",
     "three_r_arm_spec",
     "tip_rigid_body",
@@ -128,6 +130,12 @@ class ThreeRArmParams:
             _triple("hub_transverse_inertias", self.hub_transverse_inertias, require_nonnegative),
         )
         object.__setattr__(self, "gravity", require_nonnegative("gravity", self.gravity))
+
+    @classmethod
+    def from_dict(cls, data: dict) -> ThreeRArmParams:
+        """Parameters from a JSON-style dict (field names as above; ``link_beam`` may be a
+        dict of BeamProperties fields). Unknown keys raise ValueError."""
+        return _from_dict(cls, data, beams=("link_beam",))
 
     def scaled(self, mass_factor: float = 1.0, stiffness_factor: float = 1.0) -> ThreeRArmParams:
         """Estimated-model parameters: every mass and inertia times ``mass_factor``, EI times
@@ -269,6 +277,12 @@ class TwoPanelArrayParams:
             object.__setattr__(self, name, _pair(name, getattr(self, name), require_nonnegative))
         object.__setattr__(self, "spring_rest", _pair("spring_rest", self.spring_rest, require_finite))
 
+    @classmethod
+    def from_dict(cls, data: dict) -> TwoPanelArrayParams:
+        """Parameters from a JSON-style dict (field names as above). Unknown keys raise
+        ValueError."""
+        return _from_dict(cls, data, beams=())
+
     def beams(self) -> tuple[BeamProperties, BeamProperties]:
         """The two panels as beams (ρA = mass/length)."""
         return tuple(
@@ -391,3 +405,66 @@ def build_slewing_link(
     (coordinates: hub angle θ [rad], then the link's flexible coordinates; tip deflection
     ``model.deflection(q, 0, beam.length)``)."""
     return build_model(slewing_link_spec(beam, hub_inertia, tip, discretisation, count, spatial))
+
+
+MECHANISMS = ("three-r-arm", "solar-panel")
+"""Names accepted by :func:`mechanism_model` (those of the CLI's ``--model``)."""
+
+
+def _from_dict(cls, data: dict, beams: tuple):
+    import dataclasses
+
+    if not isinstance(data, dict):
+        raise ValueError(f"parameters = {data!r} must be a dict")
+    names = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - names)
+    if unknown:
+        raise ValueError(f"unknown {cls.__name__} parameters {unknown}; allowed: {sorted(names)}")
+    kwargs = {}
+    for key, value in data.items():
+        if key in beams and isinstance(value, dict):
+            value = BeamProperties(**value)
+        elif isinstance(value, list):
+            value = tuple(value)
+        kwargs[key] = value
+    return cls(**kwargs)
+
+
+def mechanism_model(
+    name: str,
+    method: str = "lagrange-amm",
+    count: int = 3,
+    params=None,
+    spatial: bool = True,
+) -> ChainModel:
+    """The Lagrangian model of a named mechanism, for the CLI's ``flexexu modes``.
+
+    Parameters
+    ----------
+    name : {"three-r-arm", "solar-panel"}
+    method : {"lagrange-amm", "lagrange-fem"}
+        Assumed modes (``count`` modes per bending direction and link) or Hermite FEM
+        (``count`` elements per link).
+    count : int
+        Modes or elements per link, >= 1.
+    params : ThreeRArmParams, TwoPanelArrayParams, dict or None
+        Parameters (a dict as read from a JSON file is converted with ``from_dict``).
+    spatial : bool
+        3R arm only: both bending directions (default) or in-plane only.
+
+    Returns
+    -------
+    ChainModel
+        Pass it to :func:`flexexu.lagrange.mechanism_modes`.
+    """
+    methods = ("lagrange-amm", "lagrange-fem")
+    if method not in methods:
+        raise ValueError(f"method = {method!r} is unknown; allowed: {', '.join(methods)}")
+    disc = method.split("-")[1]
+    if name == "three-r-arm":
+        p = ThreeRArmParams.from_dict(params) if isinstance(params, dict) else params
+        return build_three_r_arm(p, disc, count, spatial)
+    if name == "solar-panel":
+        p = TwoPanelArrayParams.from_dict(params) if isinstance(params, dict) else params
+        return build_two_panel_array(p, disc, count)
+    raise ValueError(f"name = {name!r} is unknown; allowed: {', '.join(MECHANISMS)}")
