@@ -16,6 +16,13 @@ approximate Jacobian ``∂q̈/∂q ≈ −M⁻¹K``, ``∂q̈/∂q̇ ≈ −M⁻
 part), or "newmark": fixed-step average-acceleration Newmark (trapezoidal rule, implicit,
 unconditionally stable, second order, no numerical damping) with Newton iterations on the
 iteration matrix ``M + h/2 D + h²/4 K``.
+
+Which one: the default DOP853 resolves every mode and is the accurate reference. The
+links are undamped, so their high modes, once excited, keep oscillating and any accurate
+integrator — implicit ones included — must follow them (measured on the planar 3R arm with
+3 elements per link, ω_max = 2.6e4 rad/s, 20 ms at rtol 1e-6: DOP853 5300 evaluations,
+BDF 4800, LSODA 8200, Radau 13200). For many elements or long runs use "newmark" with a
+step that resolves the modes of interest: it stays stable and bounded on the others.
 """
 
 from __future__ import annotations
@@ -104,7 +111,7 @@ def simulate(
     controller=None,
     control_period: float | None = None,
     t_eval=None,
-    integrator: str = "Radau",
+    integrator: str = "DOP853",
     rtol: float = 1e-8,
     atol: float = 1e-10,
     max_step: float | None = None,
@@ -128,7 +135,7 @@ def simulate(
         Output times in [0, t_final]. Default: every control sample (ZOH), every Newmark
         step, or 1001 equally spaced times.
     integrator : str
-        One of :data:`INTEGRATORS`.
+        One of :data:`INTEGRATORS` (default "DOP853"; see the module notes).
     rtol, atol : float
         solve_ivp tolerances (atol on q, q̇ and the work integrals).
     max_step : float, optional
