@@ -100,6 +100,13 @@ def test_static_deflection_of_the_horizontal_arm_matches_beam_theory():
     assert abs(tip[1]) < 1e-15  # no out-of-plane sag
     G = m.gravity_vector(q)
     assert np.abs(m.Kff @ qfd + G[3:]).max() <= 1e-12 * np.abs(G[3:]).max()
+    # the deflection line at the joint-3 station x = 1 m and the slope there
+    x, w, P = 1.0, 0.331 * g, 0.1 * g
+    v_ref = w * x**2 * (6 * L**2 - 4 * L * x + x**2) / (24 * EI) + P * x**2 * (3 * L - x) / (6 * EI)
+    s_ref = w * x * (3 * L**2 - 3 * L * x + x**2) / (6 * EI) + P * x * (2 * L - x) / (2 * EI)
+    d = m.deflection(q, 1, [x])[0]
+    assert -d[0] == pytest.approx(v_ref, rel=1e-4) and abs(d[1]) < 1e-15
+    assert -m.deflection(q, 1, [x], derivative=1)[0, 0] == pytest.approx(s_ref, rel=1e-4)
 
 
 def test_rigid_jacobian_is_the_derivative_of_the_rigid_tool_position(arm):

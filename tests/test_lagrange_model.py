@@ -332,3 +332,16 @@ def test_bad_parameters_raise():
     m = build_three_r_arm(count=2, spatial=False)
     with pytest.raises(ValueError, match="shape"):
         m.mass_matrix(np.zeros(3))
+
+
+def test_mass_properties_of_the_three_r_arm():
+    # Total mass 3.66 + 2·0.331 + 0.1 kg; centre of mass at θ = 0 from the pieces (column
+    # at z = 0.06 m, links at z = 0.12 m with x̄ = 0.5 and 1.5 m, payload at x = 2 m): exact
+    # sums, 1e-12.
+    m = build_three_r_arm(discretisation="amm", count=2, spatial=True)
+    mass, com = m.mass_properties(m.zero_state())
+    total = 3.66 + 2 * 0.331 + 0.1
+    assert mass == pytest.approx(total, rel=1e-12)
+    x = (0.331 * 0.5 + 0.331 * 1.5 + 0.1 * 2.0) / total
+    z = (3.66 * 0.06 + (2 * 0.331 + 0.1) * 0.12) / total
+    assert np.allclose(com, [x, 0.0, z], rtol=0, atol=1e-12)
