@@ -14,6 +14,7 @@ The conventions (D-H form, frames, coordinate order) are those of
 from __future__ import annotations
 
 import math
+from operator import mul
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -470,13 +471,13 @@ class ChainKinematics:
                     px, py, pz = px + ax * dq, py + ay * dq, pz + az * dq
             else:
                 qv = ql[st.v.start : st.v.stop]
-                dv = sum(t * x for t, x in zip(st.tv_list, qv))
-                phz = sum(t * x for t, x in zip(st.sv_list, qv))
+                dv = sum(map(mul, st.tv_list, qv))
+                phz = sum(map(mul, st.sv_list, qv))
                 cz, sz = math.cos(phz), math.sin(phz)
                 if st.w is not None:
                     qw = ql[st.w.start : st.w.stop]
-                    dw = sum(t * x for t, x in zip(st.tw_list, qw))
-                    phy = -sum(t * x for t, x in zip(st.sw_list, qw))
+                    dw = sum(map(mul, st.tw_list, qw))
+                    phy = -sum(map(mul, st.sw_list, qw))
                     cy, sy = math.cos(phy), math.sin(phy)
                     # Rot_z(φz) Rot_y(φy)
                     b00, b01, b02 = cz * cy, -sz, cz * sy

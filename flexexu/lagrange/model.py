@@ -325,7 +325,19 @@ class ChainModel:
             for b in range(3):
                 for c in range(3):
                     eps_bac[3 * b + a, c] = _levi_civita(a, b, c)
-        self._eps_bac = eps_bac
+        self._neg_eps_bac = -eps_bac
+        # work buffers (constant parts filled once)
+        self._H = np.empty((self.kinematics.n_frames, 3, 4))
+        self._A = np.empty((4, 3 * n))
+        self._Ad = np.empty((7, 3 * n))
+        self._Z = np.empty((P, 7))
+        self._Z[:, 0] = self._z0
+        self._A_own = np.zeros((n_own, 3 * n))
+        if n_own:
+            # r = x + Σ_k coef_k q_k e_d(k): (P, 4, n_own) map from own coordinates to (z0, r)
+            self._coef_own_xyz = np.zeros((P, 4, n_own))
+            for i in range(n_own):
+                self._coef_own_xyz[:, 1 + self._own_dir[i], i] = coef[:, i]
 
     def _build_stiffness(self) -> None:
         n, nr = self.n, self.nr
@@ -381,43 +393,40 @@ class ChainModel:
         and, with qd, J̇_p — from the coordinate screws: for coordinates that move the
         particle's frame rigidly, column k of J_p is ``z0 Tbar_k − ρ × W_k``; the particle's
         own beam adds ``R S``; ``J̇_p`` column k is ``z0 Ṫbar_k − ρ̇ × W_k − ρ × Ẇ_k`` plus
-        ``ω × (R S)``."""
+        ``ω × (R S)``. (Work buffers are reused between calls: not thread-safe.)"""
         n, P = self.n, self.n_particles
         fi = self._frame_of
         # homogeneous local coordinates (z0, r) and frame transforms [O | R]
-        zr = self._zx.copy()
+        zr = self._zx
         if self._n_own:
-            zr[:, 1:] += self._coef @ (q[self._own_cols][:, None] * self._own_onehot)
-        H = np.empty((self.kinematics.n_frames, 3, 4))
+            zr = zr + self._coef_own_xyz @ q[self._own_cols]
+        H = self._H
         H[:, :, 0] = sc.origin
         H[:, :, 1:] = sc.rotation
         rho = (H[fi] @ zr[:, :, None])[:, :, 0]
-        EW = (self._eps_bac @ sc.W.T).reshape(3, 3 * n)
-        A = np.empty((4, 3 * n))
-        A[0] = sc.Tbar.T.reshape(3 * n)
-        A[1:] = -EW
-        Z = np.empty((P, 7 if qd is not None else 4))
-        Z[:, 0] = self._z0
+        A = self._A
+        A[0].reshape(3, n)[:] = sc.Tbar.T
+        A[1:] = (self._neg_eps_bac @ sc.W.T).reshape(3, 3 * n)  # −ε·W: ρ @ A[1:] = −ρ × W
+        Z = self._Z
         Z[:, 1:4] = rho
         J = (Z[:, :4] @ A) * self._mask_flat
         if self._n_own:
             V = sc.rotation[self._own_frame, :, self._own_dir]  # R e_d of each own coordinate
-            A_own = np.zeros(self._n_own * 3 * n)
-            A_own[self._own_flat] = V.ravel()
-            J += self._coef @ A_own.reshape(self._n_own, 3 * n)
+            A_own = self._A_own
+            A_own.flat[self._own_flat] = V.ravel()
+            J += self._coef @ A_own
         J3 = J.reshape(P, 3, n)
         if qd is None:
             return J3, rho, None
         Z[:, 4:7] = J3 @ qd
-        Ad = np.empty((7, 3 * n))
-        Ad[0] = sc.Tbar_rate.T.reshape(3 * n)
-        Ad[1:4] = -(self._eps_bac @ sc.W_rate.T).reshape(3, 3 * n)
-        Ad[4:7] = -EW
+        Ad = self._Ad
+        Ad[0].reshape(3, n)[:] = sc.Tbar_rate.T
+        Ad[1:4] = (self._neg_eps_bac @ sc.W_rate.T).reshape(3, 3 * n)
+        Ad[4:7] = A[1:]
         Jd = (Z @ Ad) * self._mask_flat
         if self._n_own:
-            Vd = _cross(sc.omega[self._own_frame], V)
-            A_own[self._own_flat] = Vd.ravel()
-            Jd += self._coef @ A_own.reshape(self._n_own, 3 * n)
+            A_own.flat[self._own_flat] = _cross(sc.omega[self._own_frame], V).ravel()
+            Jd += self._coef @ A_own
         return J3, rho, Jd.reshape(P, 3, n)
 
     # ------------------------------------------------------------ dynamics
