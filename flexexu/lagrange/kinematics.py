@@ -14,8 +14,8 @@ The conventions (D-H form, frames, coordinate order) are those of
 from __future__ import annotations
 
 import math
-from operator import mul
 from dataclasses import dataclass, field
+from operator import mul
 
 import numpy as np
 
