@@ -1,7 +1,19 @@
 """In-house Lagrangian model of chains of rigid and flexible links (SPEC §4, §6).
 
-Extended D-H kinematics, M, C, G, K from the energies with assumed modes or Hermite FEM,
-controller quantities, a simulator and the whole-mechanism modes.
+* :mod:`~flexexu.lagrange.parameters` — D-H joints, hubs, rigid and flexible links, the
+  chain (:class:`ChainSpec`); the conventions of frames and coordinates.
+* :mod:`~flexexu.lagrange.shapes` — link bases: clamped–mass assumed modes or Hermite FEM.
+* :mod:`~flexexu.lagrange.kinematics` — extended D-H frames, point/tool positions,
+  velocities and Jacobians.
+* :mod:`~flexexu.lagrange.model` — :func:`build_model` → :class:`ChainModel`: M, C (matrix
+  with Ṁ − 2C skew, and vector), G, K, energies.
+* :mod:`~flexexu.lagrange.controller_terms` — Hrr/Hrf/Hff, inaccessibility, α and β of the
+  computed-torque law, rigid Jacobian, static deflection, closed-loop frequency matrix.
+* :mod:`~flexexu.lagrange.modes` — :func:`mechanism_modes` (joints locked or free).
+* :mod:`~flexexu.lagrange.simulator` — :func:`simulate` with a ``controller(t, q, qd)``
+  (continuous or zero-order hold), held joints, plastic joint locks.
+* :mod:`~flexexu.lagrange.arms` — the SPEC §7 3R arm, the SPEC §8 two-panel array, a
+  slewing link, and :func:`mechanism_model` for the CLI.
 """
 
 from flexexu.lagrange.arms import (
