@@ -33,9 +33,18 @@ def _print_table(headers: list[str], rows: list[list[str]]) -> None:
 
 
 def _cmd_modes(args: argparse.Namespace) -> int:
+    args.elements_given = args.elements is not None
+    if args.method is None:
+        args.method = "amm" if args.model is None else "lagrange-amm"
+    if args.elements is None:
+        args.elements = 8 if args.model is None else 4
+    if args.model is None and args.method == "amm" and args.modes is not None:
+        raise UsageError("--modes applies to a --model; a single link's amm uses --count")
     from flexexu.beam import BeamProperties, TipBody
     from flexexu.modal import link_modes
 
+    if args.model is not None:
+        return _mechanism_modes(args)
     missing = [n for n in ("length", "rhoA", "EI") if getattr(args, n) is None]
     if missing:
         raise UsageError(f"--{missing[0]} is required for a single-link modal analysis")
@@ -140,6 +149,33 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     return 0 if summary["passed"] else 1
 
 
+def _mechanism_modes(args: argparse.Namespace) -> int:
+    from flexexu.mechanisms import mechanism_frequencies, read_params_file
+
+    q = None
+    if args.q is not None:
+        try:
+            q = [float(v) for v in args.q.split(",")]
+        except ValueError:
+            raise UsageError(f"--q = {args.q!r}: give joint angles [rad] as a,b,c") from None
+    if args.modes is not None and args.elements_given:
+        raise UsageError("give either --elements (fem, ancf) or --modes (amm), not both")
+    n = args.modes if args.modes is not None else args.elements
+    if n < 1:
+        raise UsageError(f"--{'modes' if args.modes is not None else 'elements'} = {n}: must be >= 1")
+    params = read_params_file(args.params) if args.params else None
+    result = mechanism_frequencies(args.model, args.method, q=q, joints=args.joints,
+                                   count=args.count, n=n, params=params)
+    if args.json:
+        print(json.dumps(result.to_dict(), indent=2))
+        return 0
+    print(f"# {args.model}, {args.method}, joints {args.joints}, n = {n}")
+    _print_table(["mode", "omega [rad/s]", "f [Hz]"],
+                 [[str(i + 1), f"{w:.6g}", f"{f:.6g}"]
+                  for i, (w, f) in enumerate(zip(result.omega_rad_s, result.frequency_hz))])
+    return 0
+
+
 def _build_parser() -> _Parser:
     p = _Parser(prog="flexexu", description="Flexible-link manipulators on Exudyn, validated.")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
@@ -155,8 +191,16 @@ def _build_parser() -> _Parser:
                    help="tip rotary inertia Jp about the beam end [kg m²] (>= 0)")
     m.add_argument("--tip-moment", type=float, default=0.0,
                    help="tip first moment MDp about the beam end [kg m] (MDp² <= Mp·Jp)")
-    m.add_argument("--method", default="amm", help="amm | fem | ancf (default amm)")
-    m.add_argument("--elements", type=int, default=8, help="elements (fem, ancf; >= 1)")
+    m.add_argument("--method", default=None,
+                   help="amm | fem | ancf (a link; default amm), lagrange-amm | lagrange-fem | "
+                        "ancf (a --model; default lagrange-amm)")
+    m.add_argument("--elements", type=int, default=None, help="elements per link (fem, ancf; "
+                   ">= 1; default 8 for a link, 4 for a mechanism)")
+    m.add_argument("--model", help="a whole mechanism instead of a link: three-r-arm | solar-panel")
+    m.add_argument("--params", type=Path, help="TOML parameter file of the --model")
+    m.add_argument("--q", help="configuration: joint angles [rad], comma separated")
+    m.add_argument("--joints", default="locked", help="locked | free (with --model)")
+    m.add_argument("--modes", type=int, help="assumed modes per link (lagrange-amm)")
     m.add_argument("--count", type=int, default=4, help="number of modes (>= 1)")
     m.add_argument("--json", action="store_true", help="print one JSON object")
     m.add_argument("--plot", type=Path, help="write a PNG of frequencies and mode shapes")

@@ -1,0 +1,116 @@
+"""Modal analysis of whole mechanisms (3R arm, two-panel array) by name, for ``flexexu modes``.
+
+Two independent paths give the natural frequencies at a configuration q:
+
+* ``lagrange-amm`` / ``lagrange-fem`` — the in-house Lagrangian model (:mod:`flexexu.lagrange`),
+  joints held (eig Mff⁻¹K) or free with their springs and hub inertias;
+* ``ancf`` — Exudyn's linearisation of the ANCF plant at q (constraints projected out, axial
+  modes removed).
+
+3R arm hub inertias (SPEC §7 gives one number per joint, "about the joint axis"): hub j turns with
+link j; its inertia 0.4 / 3.275 / 3.275 kg m² acts about joint axis j (joint 1 vertical, joints 2
+and 3 horizontal and parallel), and — read isotropically, as both the plant and the Lagrangian
+model do by default — the same value about the two axes normal to it, so hub 3 also loads link 2's
+tip slopes in both bending planes.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+from flexexu.modal import ModalResult
+
+__all__ = ["MECHANISMS", "MECHANISM_METHODS", "mechanism_frequencies", "read_params_file"]
+
+MECHANISMS = ("three-r-arm", "solar-panel")
+MECHANISM_METHODS = ("lagrange-amm", "lagrange-fem", "ancf")
+
+
+def read_params_file(path: str | Path) -> dict:
+    """Read a TOML parameter file into a dict (ValueError naming the file when unreadable)."""
+    path = Path(path)
+    try:
+        with path.open("rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise ValueError(f"params = {str(path)!r}: file not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"params = {str(path)!r}: not valid TOML ({exc})") from None
+
+
+def _three_r_arm(method, q, joints, count, n, params):
+    from flexexu.lagrange import mechanism_modes
+    from flexexu.lagrange.arms import ThreeRArmParams, mechanism_model
+
+    from flexexu.arm3d import ArmConfiguration
+
+    p = ThreeRArmParams.from_dict(params) if params else ThreeRArmParams()
+    if q is None:  # the plant's documented nominal pose, away from singularities
+        q = ArmConfiguration().joint_angles
+    if len(q) != 3:
+        raise ValueError(f"q = {list(q)}: the 3R arm needs 3 joint angles [rad]")
+    if method != "ancf":
+        model = mechanism_model("three-r-arm", method, count=n, params=p)
+        return mechanism_modes(model, q=q, joints=joints, count=count)
+    if joints != "locked":
+        raise ValueError("joints = 'free' is not available with method 'ancf' for the 3R arm "
+                         "(the Exudyn plant's eigen-analysis holds all joints); use lagrange-*")
+    from flexexu.arm3d import ThreeRArmParameters, arm_modes
+
+    plant = ThreeRArmParameters(
+        link1_mass=p.link1_mass, link1_length=p.link1_length, link2=p.link_beam,
+        link3=p.link_beam, payload_mass=p.payload_mass, joint_inertias=tuple(p.hub_inertias),
+        hub_transverse_inertias=(None if p.hub_transverse_inertias is None
+                                 else tuple(p.hub_transverse_inertias)),
+        joint_masses=tuple(p.hub_masses), gravity=p.gravity, elements=n)
+    config = ArmConfiguration(joint_angles=tuple(q))
+    modes = arm_modes(plant, config)
+    keep = np.array(["axial" not in k for k in modes.kinds])
+    omega = np.asarray(modes.omega_rad_s)[keep][:count]
+    return ModalResult("ancf", omega, elements=n,
+                       info={"mechanism": "three-r-arm", "joints": "locked",
+                             "q_rad": list(config.joint_angles),
+                             "kinds": [k for k, c in zip(modes.kinds, keep) if c][:count]})
+
+
+def mechanism_frequencies(name: str, method: str, q=None, joints: str = "locked", count: int = 6,
+                          n: int = 4, params: dict | None = None) -> ModalResult:
+    """Natural frequencies of a named mechanism at configuration ``q``.
+
+    Parameters
+    ----------
+    name : {"three-r-arm", "solar-panel"}
+    method : {"lagrange-amm", "lagrange-fem", "ancf"}
+    q : sequence of float, optional
+        Joint angles [rad] (default: the mechanism's nominal configuration; for the 3R arm
+        :class:`flexexu.arm3d.ArmConfiguration`'s (0, π/4, −π/2)).
+    joints : {"locked", "free"}
+        Joints held by their locks, or free with their springs and hub inertias.
+    count : int
+        Number of lowest frequencies.
+    n : int
+        Modes per link and bending direction (lagrange-amm) or elements per link (others).
+    params : dict, optional
+        Parameters as read from a file (the mechanism's own keys).
+
+    Returns
+    -------
+    ModalResult
+    """
+    if name not in MECHANISMS:
+        raise ValueError(f"model = {name!r} is unknown; allowed: {', '.join(MECHANISMS)}")
+    if method not in MECHANISM_METHODS:
+        raise ValueError(f"method = {method!r} is not available for a mechanism; allowed: "
+                         f"{', '.join(MECHANISM_METHODS)}")
+    if joints not in ("locked", "free"):
+        raise ValueError(f"joints = {joints!r}; allowed: locked, free")
+    if name == "three-r-arm":
+        return _three_r_arm(method, q, joints, count, n, params)
+    return _solar_panel(method, q, joints, count, n, params)
+
+
+def _solar_panel(method, q, joints, count, n, params):
+    raise ValueError("model 'solar-panel' modal analysis is not wired yet")
