@@ -668,16 +668,19 @@ class SignalFrequencies:
 
 
 def signal_frequencies(t, y, max_components: int = 4, relative_amplitude: float = 0.02,
-                       max_samples: int = 1200) -> SignalFrequencies:
+                       max_samples: int = 4000) -> SignalFrequencies:
     """Oscillation frequencies of a signal by the matrix-pencil method (Hua & Sarkar 1990).
 
-    The signal (one or several channels sharing their poles) is resampled uniformly, its mean
-    removed, and a block-Hankel matrix of pencil parameter N/2 is reduced by SVD to the
-    singular values above 1e-6 of the largest (at most 40 poles). The poles' angles give the
-    frequencies; amplitudes come from a least-squares fit of all poles. Components with a
-    frequency below one cycle per window are treated as trend; of the rest, those with an
+    The signal (one or several channels sharing their poles) is made uniform (non-uniform or
+    over-long input is resampled by a cubic spline), its mean removed, and a block-Hankel
+    matrix of pencil
+    parameter min(N/2, 150) is reduced by SVD to the singular values above 1e-3 of the largest (at most
+    30 poles). The poles' angles give the frequencies; amplitudes come from a least-squares
+    fit of all poles. Components below one cycle per window are treated as trend, those above
+    0.9 × Nyquist or decaying by more than e⁻¹⁰ within the window are dropped; of the rest,
+    those within one cycle per window of a stronger one are merged into it, and those with an
     amplitude of at least ``relative_amplitude`` times the largest are kept (at most
-    ``max_components``, by amplitude), and returned lowest first.
+    ``max_components``, by amplitude) and returned lowest first.
 
     Parameters
     ----------
@@ -690,12 +693,14 @@ def signal_frequencies(t, y, max_components: int = 4, relative_amplitude: float 
     relative_amplitude : float
         Amplitude threshold relative to the largest component.
     max_samples : int
-        Resampling limit (the window is resampled to at most this many points).
+        Longer (or non-uniform) input is resampled to this many points.
 
     Returns
     -------
     SignalFrequencies
     """
+    import scipy.interpolate
+
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
     if y.ndim == 1:
@@ -706,23 +711,35 @@ def signal_frequencies(t, y, max_components: int = 4, relative_amplitude: float 
     if n_in < 16 or not np.all(np.isfinite(y)):
         raise ValueError(f"signal has {n_in} samples or non-finite values; need >= 16 finite")
     duration = t[-1] - t[0]
-    n = min(n_in, max_samples)
-    tu = np.linspace(t[0], t[-1], n)
-    dt = tu[1] - tu[0]
-    yu = np.column_stack([np.interp(tu, t, y[:, c]) for c in range(y.shape[1])])
+    steps = np.diff(t)
+    if np.max(np.abs(steps - steps.mean())) <= 1e-6 * steps.mean() and n_in <= max_samples:
+        yu, dt = y, float(steps.mean())
+        how = "uniform samples"
+    else:
+        n = min(n_in, max_samples)
+        tu = np.linspace(t[0], t[-1], n)
+        yu = scipy.interpolate.CubicSpline(t, y, axis=0)(tu)
+        dt = tu[1] - tu[0]
+        how = "cubic-spline resampling"
+    n = yu.shape[0]
     yu = yu - yu.mean(axis=0)
     scale = np.sqrt(np.mean(yu**2, axis=0))
     scale[scale == 0.0] = 1.0
     yn = yu / scale
-    pencil = n // 2
+    # a pencil of 150 (≥ 5× the pole cap) is plenty for clean simulated signals and keeps the
+    # SVD small (BLAS threads contend on a loaded machine)
+    pencil = min(n // 2, 150)
     hank = np.vstack([scipy.linalg.hankel(yn[: n - pencil, c], yn[n - pencil - 1:, c])
                       for c in range(yn.shape[1])])
     _, s, vh = np.linalg.svd(hank, full_matrices=False)
-    order = int(min(40, np.count_nonzero(s > 1e-6 * s[0])))
+    order = int(min(30, max(1, np.count_nonzero(s > 1e-3 * s[0]))))
     v = vh.conj().T[:, :order]
     z = np.linalg.eigvals(np.linalg.pinv(v[:-1]) @ v[1:])
+    # poles growing or decaying by more than e^20 over the window would swamp the least-squares
+    # fit of the amplitudes (columns of size e^±20): they are fitting artefacts here
+    z = z[np.abs(np.log(np.abs(z) + 1e-300)) * (n - 1) < 20.0]
     k = np.arange(n)[:, None]
-    with np.errstate(over="ignore", invalid="ignore"):
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         basis = np.exp(k * np.log(z.astype(complex))[None, :])
     ok = np.all(np.isfinite(basis), axis=0)
     z, basis = z[ok], basis[:, ok]
@@ -730,18 +747,25 @@ def signal_frequencies(t, y, max_components: int = 4, relative_amplitude: float 
     freq = np.angle(z) / (2 * math.pi * dt)
     decay = -np.log(np.abs(z)) / dt
     amp = 2.0 * np.max(np.abs(coef), axis=1)
-    cand = [i for i in range(z.size) if freq[i] > 1.0 / duration]
-    cand.sort(key=lambda i: -amp[i])
-    if cand:
-        top = amp[cand[0]]
-        cand = [i for i in cand if amp[i] >= relative_amplitude * top][:max_components]
-    cand.sort(key=lambda i: freq[i])
-    note = (f"window {duration:.3g} s, {n} uniform samples (dt = {dt:.3g} s); components "
-            f"below {1.0 / duration:.3g} Hz (one cycle per window) are treated as trend")
+    nyquist = 0.5 / dt
+    # oscillations only: at least one cycle per window, below 0.9 Nyquist, and not decaying
+    # by more than e^-10 within the window (those are fitting artefacts of transients)
+    cand = sorted((i for i in range(z.size) if 1.0 / duration < freq[i] < 0.9 * nyquist
+                   and decay[i] * duration < 10.0), key=lambda i: -amp[i])
+    merged = []
+    for i in cand:
+        if all(abs(freq[i] - freq[j]) > 1.0 / duration for j in merged):
+            merged.append(i)
+    if merged:
+        top = amp[merged[0]]
+        merged = [i for i in merged if amp[i] >= relative_amplitude * top][:max_components]
+    merged.sort(key=lambda i: freq[i])
+    note = (f"window {duration:.3g} s, {n} samples ({how}, dt = {dt:.3g} s), {order} poles; "
+            f"components below {1.0 / duration:.3g} Hz (one cycle per window) are trend")
     return SignalFrequencies(
-        frequencies_hz=tuple(float(freq[i]) for i in cand),
-        amplitudes=tuple(float(amp[i]) for i in cand),
-        decay_per_s=tuple(float(decay[i]) for i in cand),
+        frequencies_hz=tuple(float(freq[i]) for i in merged),
+        amplitudes=tuple(float(amp[i]) for i in merged),
+        decay_per_s=tuple(float(decay[i]) for i in merged),
         window=(float(t[0]), float(t[-1])), samples=int(n), note=note)
 
 

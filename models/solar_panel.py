@@ -174,7 +174,7 @@ def _plots(result: SolarPanelResult, out: Path) -> list[Path]:
 
     files = []
     styles = {"rigid": dict(color="tab:gray", lw=1.6, ls="--"),
-              "flexible": dict(color="tab:blue", lw=1.0)}
+              "flexible": dict(color="tab:blue", lw=1.0, ls="-")}
 
     # joint rotations
     fig, axes = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
@@ -219,9 +219,9 @@ def _plots(result: SolarPanelResult, out: Path) -> list[Path]:
                     level = PUBLISHED["strain"][stage][name][0]
                     ax.hlines([level, -level], a, b, colors="k", lw=0.8, ls="--")
                 ours = flex.max_strain_microstrain.get(stage, {}).get(name)
-                if ours is not None:
-                    ax.text(0.5 * (a + b), 0.92 * ax.get_ylim()[1] if ax.get_ylim()[1] > 0
-                            else 0, f"{stage}: max {ours:.0f}", ha="center", fontsize=7)
+                if ours is not None and b - a > 0.05 * r.t[-1]:
+                    ax.text(0.5 * (a + b), 1.01, f"{stage}: max {ours:.0f}", ha="center",
+                            va="bottom", fontsize=7, transform=ax.get_xaxis_transform())
             ax.set_ylabel(f"strain at gauge, {name} [µε]")
             ax.grid(alpha=0.3)
         axes[1].set_xlabel("time [s]")
@@ -240,11 +240,13 @@ def _plots(result: SolarPanelResult, out: Path) -> list[Path]:
     for ax, (v, pr) in zip(axes[0], result.runs.items()):
         t = pr.run.t
         last = pr.t_lock_joint1 if pr.t_lock_joint1 is not None else t[-1]
-        times = list(np.linspace(0.0, min(t[-1], last + 1.0), 12))
+        t_show = min(t[-1], last + 1.0)
+        times = list(np.linspace(0.0, t_show, 14))
         times += [x for x in (pr.t_lock_joint2, pr.t_lock_joint1) if x is not None]
+        norm = matplotlib.colors.Normalize(0.0, t_show)
         for tk in sorted(times):
             i = int(min(np.searchsorted(t, tk), t.size - 1))
-            c = cmap(t[i] / max(t[-1], 1e-9))
+            c = cmap(norm(t[i]))
             for shape in link_shapes(pr, i):
                 ax.plot(shape[:, 0], shape[:, 1], color=c, lw=1.2)
             ax.plot(*pr.run.tip_positions[i, 0], "o", color=c, ms=3)
@@ -253,7 +255,9 @@ def _plots(result: SolarPanelResult, out: Path) -> list[Path]:
         ax.grid(alpha=0.3)
         ax.set_xlabel("X [m]")
         ax.set_ylabel("Y [m]")
-        ax.set_title(f"{v}: link shapes, colour = time 0–{t[-1]:g} s")
+        ax.set_title(f"{v}: link shapes (dots: joint 2), 0–{t_show:.3g} s")
+        fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax,
+                     label="time [s]", shrink=0.8)
     fig.tight_layout()
     files.append(out / "deployment.png")
     fig.savefig(files[-1], dpi=110)
