@@ -51,41 +51,41 @@ from flexexu.rigid_chain import simulate_rigid
 from flexexu.simulate import RunResult, simulate
 
 __all__ = [
+    "ASSUMPTIONS",
     "DEFAULTS_PATH",
     "PARAMETER_DOCS",
-    "ASSUMPTIONS",
     "PUBLISHED",
     "VARIANTS",
-    "LinkParameters",
-    "JointParameters",
-    "TipParameters",
-    "GaugeParameters",
-    "SimulationParameters",
-    "PanelParameters",
-    "load_parameters",
-    "parameters_from_dict",
-    "panel_chain",
-    "locked_configuration",
-    "locked_modes",
-    "fem_locked_modes",
-    "SignalFrequencies",
-    "signal_frequencies",
-    "PanelRun",
-    "run_panel",
-    "link_shapes",
-    "stage3_frequencies",
-    "rigid_lock_times",
-    "TipMassFit",
-    "RestAngleFit",
     "CalibrationResult",
-    "fit_tip_masses",
-    "fit_rest_angles",
+    "ConvergenceRow",
+    "GaugeParameters",
+    "JointParameters",
+    "LinkParameters",
+    "PanelParameters",
+    "PanelRun",
+    "RestAngleFit",
+    "SignalFrequencies",
+    "SimulationParameters",
+    "TipMassFit",
+    "TipParameters",
     "calibrate",
     "comparison_table",
-    "format_comparison",
-    "ConvergenceRow",
     "convergence_study",
+    "fem_locked_modes",
+    "fit_rest_angles",
+    "fit_tip_masses",
+    "format_comparison",
     "format_convergence",
+    "link_shapes",
+    "load_parameters",
+    "locked_configuration",
+    "locked_modes",
+    "panel_chain",
+    "parameters_from_dict",
+    "rigid_lock_times",
+    "run_panel",
+    "signal_frequencies",
+    "stage3_frequencies",
 ]
 
 #: The documented defaults (= calibrated values) in the source checkout.
@@ -100,10 +100,10 @@ PARAMETER_DOCS: dict[str, dict[str, tuple[str, str]]] = {
         "mass": ("kg", "link 1 mass; rhoA = mass/length (SPEC §8)"),
         "EI": ("N m^2", "bending stiffness (SPEC §8)"),
         "thickness": ("m", "section thickness h; gauge strain = (h/2)*curvature (SPEC §8)"),
-        "area": ("m^2", "cross-section area (SPEC §8); only for the derived Young's modulus "
-                 "E = 12 EI/(A h^2) and density m/(A l) in the summary"),
-        "bending_damping": ("N m^2 s", "curvature-rate damping of the ANCF cable; 0 = none, as in "
-                            "the source's model"),
+        "area": ("m^2", ("cross-section area (SPEC §8); only for the derived Young's modulus "
+                 "E = 12 EI/(A h^2) and density m/(A l) in the summary")),
+        "bending_damping": ("N m^2 s", ("curvature-rate damping of the ANCF cable; 0 = none, as in "
+                            "the source's model")),
     },
     "link2": {
         "length": ("m", "link 2 length, joint 2 to the free end (SPEC §8)"),
@@ -115,26 +115,26 @@ PARAMETER_DOCS: dict[str, dict[str, tuple[str, str]]] = {
     },
     "joint1": {
         "spring_stiffness": ("N m/rad", "torsion spring at joint 1 (SPEC §8)"),
-        "spring_rest_angle": ("rad", "theta1 at which the spring torque is zero; CALIBRATED from "
-                              "the rigid lock times"),
-        "hub_inertia": ("kg m^2", "rotary inertia rotating with link 1 at joint 1; ASSUMED (not "
-                        "given by the source)"),
+        "spring_rest_angle": ("rad", ("theta1 at which the spring torque is zero; CALIBRATED from "
+                              "the rigid lock times")),
+        "hub_inertia": ("kg m^2", ("rotary inertia rotating with link 1 at joint 1; ASSUMED (not "
+                        "given by the source)")),
         "initial_angle": ("rad", "theta1(0), link 1 from the X axis, CCW positive (folded: 0)"),
         "lock_angle": ("rad", "theta1 at which joint 1 locks (pi/2)"),
         "damping": ("N m s/rad", "viscous joint friction; 0 = none, as in the source's model"),
     },
     "joint2": {
         "spring_stiffness": ("N m/rad", "torsion spring at joint 2 (SPEC §8)"),
-        "spring_rest_angle": ("rad", "theta2 at which the spring torque is zero; CALIBRATED from "
-                              "the rigid lock times"),
+        "spring_rest_angle": ("rad", ("theta2 at which the spring torque is zero; CALIBRATED from "
+                              "the rigid lock times")),
         "hub_inertia": ("kg m^2", "rotary inertia rotating with link 2 at joint 2; ASSUMED"),
         "initial_angle": ("rad", "theta2(0), link 2 relative to link 1 (folded: pi)"),
         "lock_angle": ("rad", "theta2 at which joint 2 locks (0: straight)"),
         "damping": ("N m s/rad", "viscous joint friction; 0 = none"),
     },
     "tip1": {
-        "mass": ("kg", "joint-2 hardware fixed at the end of link 1; CALIBRATED from the stage-3 "
-                 "frequencies"),
+        "mass": ("kg", ("joint-2 hardware fixed at the end of link 1; CALIBRATED from the stage-3 "
+                 "frequencies")),
         "inertia": ("kg m^2", "its rotary inertia about the end of link 1; ASSUMED"),
     },
     "tip2": {
@@ -142,40 +142,40 @@ PARAMETER_DOCS: dict[str, dict[str, tuple[str, str]]] = {
         "inertia": ("kg m^2", "its rotary inertia about the end of link 2; ASSUMED"),
     },
     "gauges": {
-        "position1": ("m", "strain gauge on link 1, distance from its base; ASSUMED (source: "
-                      "'near the base')"),
+        "position1": ("m", ("strain gauge on link 1, distance from its base; ASSUMED (source: "
+                      "'near the base')")),
         "position2": ("m", "strain gauge on link 2, distance from its base; ASSUMED"),
     },
     "simulation": {
         "end_time": ("s", "simulated time"),
         "step": ("s", "time step of the flexible variant (generalized-alpha)"),
         "rigid_step": ("s", "time step of the rigid variant (lock-time error ~1e-6 s at 2e-4 s)"),
-        "spectral_radius": ("-", "generalized-alpha rho_inf in [0, 1] (numerical damping of "
-                            "unresolved modes)"),
+        "spectral_radius": ("-", ("generalized-alpha rho_inf in [0, 1] (numerical damping of "
+                            "unresolved modes)")),
         "output_interval": ("s", "sampling period of the recorded time series"),
     },
 }
 
 ASSUMPTIONS: tuple[str, ...] = (
-    "Hub inertias (joint1/joint2 hub_inertia) and tip-body inertias are not given by the source; "
+    ("Hub inertias (joint1/joint2 hub_inertia) and tip-body inertias are not given by the source; "
     "they are set to 1e-3 kg m^2 each (a compact 0.5-1 kg hardware block of 5-8 cm). Hub masses "
-    "are 0: the joint-2 hardware mass is the tip1 mass at the end of link 1.",
-    "Tip masses are calibrated to the stage-3 frequencies (0.39/2.73 Hz) with the flexible "
+    "are 0: the joint-2 hardware mass is the tip1 mass at the end of link 1."),
+    ("Tip masses are calibrated to the stage-3 frequencies (0.39/2.73 Hz) with the flexible "
     "model's linearisation (Exudyn, locked straight cantilever, 2 elements per link as in the "
-    "source), given the assumed inertias; Hermite FEM of the same mesh agrees to ~1e-8.",
-    "Spring rest angles are calibrated to the rigid lock times (2.898/4.38 s) with the "
+    "source), given the assumed inertias; Hermite FEM of the same mesh agrees to ~1e-8."),
+    ("Spring rest angles are calibrated to the rigid lock times (2.898/4.38 s) with the "
     "independent scipy rigid-body integration of the rigid variant, given the calibrated tip "
-    "masses; Exudyn's rigid variant reproduces them to its event-time error.",
+    "masses; Exudyn's rigid variant reproduces them to its event-time error."),
     "The rocker-arm torque of the source's lock mechanism is not modelled: its law is not given.",
     "No damping, no joint friction and no gravity (air bearings on a horizontal table).",
     "Strain gauges sit 0.05 m from each link's base (the source says only 'near the base').",
-    "Axial stiffness EA = 12 EI/h^2 (solid rectangular section, I = A h^2/12); with the given "
-    "area this is E = 70 GPa (aluminium).",
-    "Locks are plastic and engage at the first crossing of the lock angle by the joint angle, "
+    ("Axial stiffness EA = 12 EI/h^2 (solid rectangular section, I = A h^2/12); with the given "
+    "area this is E = 70 GPa (aluminium)."),
+    ("Locks are plastic and engage at the first crossing of the lock angle by the joint angle, "
     "i.e. the hub's rotation relative to the inner body (SPEC §8); the lock impulse acts at the "
-    "locking joint only.",
-    "'Frequencies after a lock' are those of the straight, unstressed locked configuration "
-    "linearised at rest (no centrifugal stiffening of the rotating pair in stage 2).",
+    "locking joint only."),
+    ("'Frequencies after a lock' are those of the straight, unstressed locked configuration "
+    "linearised at rest (no centrifugal stiffening of the rotating pair in stage 2)."),
 )
 
 #: Published numbers of SPEC §8 (source: seed lecture notes). Strain values in µε; "<50" is
@@ -440,7 +440,7 @@ class PanelParameters:
                                 "lock_direction": joint.lock_direction}
         return out
 
-    def with_values(self, **sections: Mapping[str, float]) -> "PanelParameters":
+    def with_values(self, **sections: Mapping[str, float]) -> PanelParameters:
         """Copy with some values replaced, e.g. ``with_values(tip1={"mass": 0.7})``."""
         return parameters_from_dict({k: dict(v) for k, v in sections.items()}, base=self)
 
@@ -673,10 +673,9 @@ def signal_frequencies(t, y, max_components: int = 4, relative_amplitude: float 
 
     The signal (one or several channels sharing their poles) is made uniform (non-uniform or
     over-long input is resampled by a cubic spline), its mean removed, and a block-Hankel
-    matrix of pencil
-    parameter min(N/2, 150) is reduced by SVD to the singular values above 1e-3 of the largest (at most
-    30 poles). The poles' angles give the frequencies; amplitudes come from a least-squares
-    fit of all poles. Components below one cycle per window are treated as trend, those above
+    matrix of pencil parameter min(N/2, 150) is reduced by SVD to the singular values above
+    1e-3 of the largest (at most 30 poles). The poles' angles give the frequencies;
+    amplitudes come from a least-squares fit of all poles. Components below one cycle per window are treated as trend, those above
     0.9 × Nyquist or decaying by more than e⁻¹⁰ within the window are dropped; of the rest,
     those within one cycle per window of a stronger one are merged into it, and those with an
     amplitude of at least ``relative_amplitude`` times the largest are kept (at most
@@ -953,6 +952,10 @@ def _window_mask(t: np.ndarray, window) -> np.ndarray:
     return (t >= a) & (t <= b)
 
 
+def _fmt_time(t: float | None) -> str:
+    return f"{t:.4f} s" if t is not None else "none"
+
+
 def run_panel(params: PanelParameters, variant: str = "flexible", elements: int = 2,
               end_time: float | None = None,
               progress: Callable[[str], None] | None = None) -> PanelRun:
@@ -991,9 +994,8 @@ def run_panel(params: PanelParameters, variant: str = "flexible", elements: int 
     t2 = res.lock_time(1)
     t1 = res.lock_time(0)
     order = tuple(ev.joint + 1 for ev in res.events)
-    say(f"  solved in {res.wall_time:.1f} s: joint 2 lock "
-        f"{'%.4f s' % t2 if t2 is not None else 'none'}, joint 1 lock "
-        f"{'%.4f s' % t1 if t1 is not None else 'none'}")
+    say(f"  solved in {res.wall_time:.1f} s: joint 2 lock {_fmt_time(t2)}, joint 1 lock "
+        f"{_fmt_time(t1)}")
     messages = []
     for k, tl, p in ((2, t2, params.joint2), (1, t1, params.joint1)):
         if tl is None:
@@ -1673,7 +1675,7 @@ def format_convergence(rows: Sequence[ConvergenceRow]) -> str:
         f = list(r.frequencies_after_joint1_lock_hz) + [None, None]
         ms = r.max_strain_microstrain
 
-        def pair(stage):
+        def pair(stage, ms=ms):
             d = ms.get(stage) or {}
             return f"{_fmt(d.get('link1'), 4)}/{_fmt(d.get('link2'), 4)}"
 

@@ -1,8 +1,8 @@
 """Deployable two-panel array (SPEC §8): spring-driven deployment, two plastic locks, cantilever.
 
 The planar 2R array of SPEC §8 on air bearings (no gravity) deploys from the folded state
-(θ1 = 0, θ2 = π) under its two torsion springs; joint 2 locks at θ2 = 0, joint 1 at θ1 = π/2, and
-the locked pair vibrates as a cantilever. The plant is Exudyn through the chain engine
+(θ1 = 0, θ2 = π) under its two torsion springs; joint 2 locks at θ2 = 0, joint 1 at θ1 = π/2,
+and the locked pair vibrates as a cantilever. The plant is Exudyn through the chain engine
 (:mod:`flexexu.chain_builder`, :mod:`flexexu.simulate`); the parameters, analysis and calibration
 are :mod:`flexexu.solar_panel`; this script adds the command line, files and plots.
 
@@ -49,8 +49,16 @@ from flexexu.solar_panel import (
     run_panel,
 )
 
-__all__ = ["SolarPanelResult", "run", "add_arguments", "cli", "add_calibrate_arguments",
-           "calibrate_cli", "write_outputs", "CONVERGENCE_ELEMENTS"]
+__all__ = [
+    "CONVERGENCE_ELEMENTS",
+    "SolarPanelResult",
+    "add_arguments",
+    "add_calibrate_arguments",
+    "calibrate_cli",
+    "cli",
+    "run",
+    "write_outputs",
+]
 
 CONVERGENCE_ELEMENTS = (2, 4, 8, 16)
 _VARIANT_CHOICES = ("flexible", "rigid", "both")
@@ -173,8 +181,8 @@ def _plots(result: SolarPanelResult, out: Path) -> list[Path]:
     import matplotlib.pyplot as plt
 
     files = []
-    styles = {"rigid": dict(color="tab:gray", lw=1.6, ls="--"),
-              "flexible": dict(color="tab:blue", lw=1.0, ls="-")}
+    styles = {"rigid": {"color": "tab:gray", "lw": 1.6, "ls": "--"},
+              "flexible": {"color": "tab:blue", "lw": 1.0, "ls": "-"}}
 
     # joint rotations
     fig, axes = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
@@ -461,27 +469,28 @@ def add_calibrate_arguments(parser: argparse.ArgumentParser) -> None:
 def _calibration_text(cal: CalibrationResult) -> str:
     m, r = cal.tip_masses, cal.rest_angles
     lines = [
-        f"# tip masses from the stage-3 frequencies {m.target_hz[0]:g} / {m.target_hz[1]:g} Hz "
-        f"(Exudyn linearisation, {m.elements} elements/link):",
+        (f"# tip masses from the stage-3 frequencies {m.target_hz[0]:g} / {m.target_hz[1]:g} Hz "
+        f"(Exudyn linearisation, {m.elements} elements/link):"),
         f"  tip1 mass = {m.masses[0]:.10g} kg, tip2 mass = {m.masses[1]:.10g} kg",
-        f"  achieved {m.achieved_hz[0]:.10g} / {m.achieved_hz[1]:.10g} Hz, residual "
+        (f"  achieved {m.achieved_hz[0]:.10g} / {m.achieved_hz[1]:.10g} Hz, residual "
         f"{m.residual_hz[0]:.2e} / {m.residual_hz[1]:.2e} Hz; Hermite FEM "
-        f"{m.fem_hz[0]:.10g} / {m.fem_hz[1]:.10g} Hz",
-        f"  Jacobian df/dm [Hz/kg] = {np.array(m.jacobian).round(5).tolist()}, condition "
-        f"number (log-scaled) {m.condition_number:.3g}",
+        f"{m.fem_hz[0]:.10g} / {m.fem_hz[1]:.10g} Hz"),
+        (f"  Jacobian df/dm [Hz/kg] = {np.array(m.jacobian).round(5).tolist()}, condition "
+        f"number (log-scaled) {m.condition_number:.3g}"),
         f"  solutions in the scan 0–{m.scan_range[1]:g} kg ({m.scan_points}² grid): "
         + "; ".join(f"({a:.6g}, {b:.6g}) kg -> stage-2 {f:.4g} Hz"
                     for (a, b), f in zip(m.solutions, m.solutions_stage2_hz))
         + f"  => {'unique' if m.unique else 'NOT unique'}; selected #{m.selected + 1} "
           "(stage-2 frequency closest to the published 1.95 Hz)",
-        f"# spring rest angles from the rigid lock times {r.target_s[0]:g} / {r.target_s[1]:g} s "
-        "(scipy rigid-body integration):",
+        (f"# spring rest angles from the rigid lock times {r.target_s[0]:g} / {r.target_s[1]:g} s "
+        "(scipy rigid-body integration):"),
         f"  joint1 rest = {r.rest_angles[0]:.10g} rad, joint2 rest = {r.rest_angles[1]:.10g} rad",
-        f"  achieved {r.achieved_s[0]:.10g} / {r.achieved_s[1]:.10g} s, residual "
-        f"{r.residual_s[0]:.2e} / {r.residual_s[1]:.2e} s",
+        (f"  achieved {r.achieved_s[0]:.10g} / {r.achieved_s[1]:.10g} s, residual "
+        f"{r.residual_s[0]:.2e} / {r.residual_s[1]:.2e} s"),
     ]
     if r.exudyn_rigid_s is not None:
-        lines.append(f"  Exudyn rigid variant: {_t(r.exudyn_rigid_s[0])} / {_t(r.exudyn_rigid_s[1])}")
+        lines.append(f"  Exudyn rigid variant: {_t(r.exudyn_rigid_s[0])} / "
+                     f"{_t(r.exudyn_rigid_s[1])}")
     lines.append(f"  Jacobian dt/drest [s/rad] = {np.array(r.jacobian).round(5).tolist()}, "
                  f"condition number {r.condition_number:.3g}")
     if r.scan_points >= 2:

@@ -117,7 +117,7 @@ def test_default_run_is_well_under_a_minute(tmp_path):
     """The README's main job: flexexu run solar-panel --out DIR (fresh interpreter)."""
     t0 = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "flexexu.cli", "run", "solar-panel", "--out",
-                           str(tmp_path)], capture_output=True, text=True)
+                           str(tmp_path)], capture_output=True, text=True, check=False)
     wall = time.perf_counter() - t0
     assert proc.returncode == 0, proc.stderr
     assert "[solar-panel] simulating" in proc.stderr  # progress on stderr

@@ -21,10 +21,10 @@ from pathlib import Path
 import exudyn as exu
 import numpy as np
 
+from flexexu.beam import TipBody
 from flexexu.chain_builder import build_chain
 from flexexu.cli import load_model
 from flexexu.fem import BeamChainFEM, ClampedBase, Junction, Segment, hermite_shape_functions
-from flexexu.beam import TipBody
 from flexexu.rigid_chain import simulate_rigid
 from flexexu.simulate import simulate
 from flexexu.solar_panel import (
@@ -92,8 +92,8 @@ def _other_params(p):
         joint2={"spring_rest_angle": -4.5, "hub_inertia": 2e-3})
 
 
-@study("solar_panel", "Two-panel array (SPEC §8): calibrated defaults, locks, locked-configuration "
-       "frequencies, strains, and the published numbers", quick=True)
+@study("solar_panel", "Two-panel array (SPEC §8): calibrated defaults, locks, "
+       "locked-configuration frequencies, strains, and the published numbers", quick=True)
 def solar_panel(out_dir: Path) -> StudyOutput:
     out = StudyOutput()
     p = load_parameters()
