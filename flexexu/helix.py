@@ -1,0 +1,386 @@
+"""The helix task of the 3R arm (SPEC §7) and the arm's rigid inverse kinematics, in one place.
+
+The source asks for "a right-circular helix of radius 25 cm, pitch 2.5 cm and 3π of rotation
+about the helix axis, in 1.0 s along a smooth sine profile" and gives neither its placement
+nor the joint axes. The joint axes are those of :class:`flexexu.arm3d.ArmConfiguration`
+(joint 1 vertical, joints 2 and 3 horizontal and parallel, elbow arm, base frame z₀ up);
+the placement chosen here is
+
+* helix axis vertical (parallel to z₀ and to joint 1), through ``(1.2, 0, 0.12)`` m, i.e. at
+  the height of joint 2 (the top of link 1);
+* start phase −π/2: the tip starts at ``(1.2, −0.25, 0.12)`` m, turns counter-clockwise
+  seen from above (a right-handed helix, advancing along +z₀) through 3π and ends at
+  ``(1.2, +0.25, 0.1575)`` m (rise = pitch · 3π / 2π = 0.0375 m);
+* elbow up (θ3 < 0) and the shoulder facing the helix (|θ1| < π/2).
+
+Along the whole path the horizontal reach from the joint-1 axis stays in [0.95, 1.45] m and
+the distance from joint 2 in [0.95, 1.45] m, so θ3 stays in about [−123°, −85°]: far from
+the elbow singularities (θ3 = 0, stretched, and ±π, folded: |sin θ3| >= 0.83) and from the
+shoulder singularity (tip on the z₀ axis: horizontal reach >= 0.95 m);
+:func:`singularity_margins` measures both along the path.
+
+The helix parameter φ(t) (angle turned about the axis) follows the cycloidal rest-to-rest
+profile of :class:`flexexu.trajectory.RestToRest` from 0 to 3π, so the tip velocity and
+acceleration vanish at both ends; after the end time the desired point rests at the end
+(``Ẋd = 0``). Tip path:
+
+    X(φ) = c + R (cos(φ0 + φ) e1 + sin(φ0 + φ) e2) + (p / 2π) φ e3.
+
+Rigid forward kinematics of the elbow arm (links straight, SPEC §7 lengths l1, l2, l3):
+
+    X = (cos θ1 · ρ, sin θ1 · ρ, l1 + ζ),   ρ = l2 cos θ2 + l3 cos(θ2 + θ3),
+    ζ = l2 sin θ2 + l3 sin(θ2 + θ3),
+
+the same as :func:`flexexu.arm3d.rigid_frames` and the Lagrangian model's tool point (the
+tests check both). The desired joint path is the closed-form inverse, its rates
+``q̇ = J⁻¹ Ẋ`` and accelerations ``q̈ = J⁻¹ (Ẍ − J̇ q̇)`` with the analytic ``J̇ q̇``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from flexexu._checks import require_finite, require_positive
+from flexexu.trajectory import RestToRest
+
+__all__ = [
+    "ArmGeometry",
+    "HelixJointReference",
+    "HelixTask",
+    "SingularityMargins",
+    "forward_kinematics",
+    "inverse_kinematics",
+    "joint_accelerations",
+    "joint_rates",
+    "rigid_jacobian",
+    "singularity_margins",
+]
+
+
+def _vec3(name: str, value) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} = {value!r} must be three finite numbers")
+    return arr
+
+
+@dataclass(frozen=True)
+class ArmGeometry:
+    """Link lengths of the elbow arm (D-H of :class:`flexexu.arm3d.ArmConfiguration`).
+
+    Parameters
+    ----------
+    l1 : float
+        Height of joint 2 above joint 1 (rigid link 1) [m], > 0. 0.12.
+    l2, l3 : float
+        Lengths of the flexible links 2 and 3 [m], > 0. 1.0 each.
+    """
+
+    l1: float = 0.12
+    l2: float = 1.0
+    l3: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("l1", "l2", "l3"):
+            object.__setattr__(self, name, require_positive(name, getattr(self, name)))
+
+    @classmethod
+    def from_parameters(cls, parameters) -> ArmGeometry:
+        """From a :class:`flexexu.arm3d.ThreeRArmParameters`."""
+        return cls(parameters.link1_length, parameters.link2.length, parameters.link3.length)
+
+
+def forward_kinematics(q, geometry: ArmGeometry | None = None) -> np.ndarray:
+    """Tip position X [m] of the rigid arm at joint angles q = (θ1, θ2, θ3) [rad]."""
+    g = geometry if geometry is not None else ArmGeometry()
+    t1, t2, t3 = (float(v) for v in q)
+    rho = g.l2 * math.cos(t2) + g.l3 * math.cos(t2 + t3)
+    zeta = g.l2 * math.sin(t2) + g.l3 * math.sin(t2 + t3)
+    return np.array([math.cos(t1) * rho, math.sin(t1) * rho, g.l1 + zeta])
+
+
+def rigid_jacobian(q, geometry: ArmGeometry | None = None) -> np.ndarray:
+    """∂X/∂q of the rigid arm (3, 3) [m/rad]."""
+    g = geometry if geometry is not None else ArmGeometry()
+    t1, t2, t3 = (float(v) for v in q)
+    c1, s1 = math.cos(t1), math.sin(t1)
+    s2, c2 = math.sin(t2), math.cos(t2)
+    s23, c23 = math.sin(t2 + t3), math.cos(t2 + t3)
+    rho = g.l2 * c2 + g.l3 * c23
+    r2, r3 = -g.l2 * s2 - g.l3 * s23, -g.l3 * s23
+    z2, z3 = g.l2 * c2 + g.l3 * c23, g.l3 * c23
+    return np.array([[-s1 * rho, c1 * r2, c1 * r3],
+                     [c1 * rho, s1 * r2, s1 * r3],
+                     [0.0, z2, z3]])
+
+
+def _jdot_qdot(q, qd, g: ArmGeometry) -> np.ndarray:
+    """J̇ q̇: the tip acceleration of the rigid arm with q̈ = 0 [m/s²]."""
+    t1, t2, t3 = (float(v) for v in q)
+    w1, w2, w3 = (float(v) for v in qd)
+    w23 = w2 + w3
+    c1, s1 = math.cos(t1), math.sin(t1)
+    s2, c2 = math.sin(t2), math.cos(t2)
+    s23, c23 = math.sin(t2 + t3), math.cos(t2 + t3)
+    rho = g.l2 * c2 + g.l3 * c23
+    rho_t = -g.l2 * s2 * w2 - g.l3 * s23 * w23
+    rho_tt = -g.l2 * c2 * w2**2 - g.l3 * c23 * w23**2
+    zeta_tt = -g.l2 * s2 * w2**2 - g.l3 * s23 * w23**2
+    return np.array([
+        -c1 * w1**2 * rho - 2.0 * s1 * w1 * rho_t + c1 * rho_tt,
+        -s1 * w1**2 * rho + 2.0 * c1 * w1 * rho_t + s1 * rho_tt,
+        zeta_tt,
+    ])
+
+
+def inverse_kinematics(point, geometry: ArmGeometry | None = None, elbow: str = "up") -> np.ndarray:
+    """Joint angles (θ1, θ2, θ3) [rad] that put the rigid arm's tip at ``point`` [m].
+
+    Parameters
+    ----------
+    point : array_like
+        Tip position (3,) in the base frame [m].
+    geometry : ArmGeometry, optional
+    elbow : {"up", "down"}
+        Branch: "up" gives θ3 in (−π, 0] (elbow above the shoulder–tip line, as in the
+        default pose of :class:`flexexu.arm3d.ArmConfiguration`), "down" θ3 in [0, π).
+        The shoulder faces the point (θ1 = atan2(y, x)).
+
+    Raises
+    ------
+    ValueError
+        If the point is out of reach, on the z₀ axis (shoulder singularity) or the branch is
+        unknown.
+    """
+    g = geometry if geometry is not None else ArmGeometry()
+    x, y, z = _vec3("point", point)
+    if elbow not in ("up", "down"):
+        raise ValueError(f"elbow = {elbow!r} is unknown; allowed: up, down")
+    rho = math.hypot(x, y)
+    if rho < 1e-9 * (g.l2 + g.l3):
+        raise ValueError(f"point = {point!r} lies on the joint-1 axis (shoulder singularity)")
+    h = z - g.l1
+    c3 = (rho**2 + h**2 - g.l2**2 - g.l3**2) / (2.0 * g.l2 * g.l3)
+    if not -1.0 <= c3 <= 1.0:
+        raise ValueError(f"point = {point!r} is out of reach (distance from joint 2 "
+                         f"{math.hypot(rho, h):.4g} m, links {g.l2:g} + {g.l3:g} m)")
+    t3 = -math.acos(c3) if elbow == "up" else math.acos(c3)
+    t2 = math.atan2(h, rho) - math.atan2(g.l3 * math.sin(t3), g.l2 + g.l3 * math.cos(t3))
+    t1 = math.atan2(y, x)
+    return np.array([t1, t2, t3])
+
+
+def joint_rates(q, velocity, geometry: ArmGeometry | None = None) -> np.ndarray:
+    """q̇ = J⁻¹(q) Ẋ [rad/s] for a tip velocity Ẋ [m/s]."""
+    g = geometry if geometry is not None else ArmGeometry()
+    return np.linalg.solve(rigid_jacobian(q, g), _vec3("velocity", velocity))
+
+
+def joint_accelerations(q, qd, acceleration, geometry: ArmGeometry | None = None) -> np.ndarray:
+    """q̈ = J⁻¹(q) (Ẍ − J̇ q̇) [rad/s²] for a tip acceleration Ẍ [m/s²]."""
+    g = geometry if geometry is not None else ArmGeometry()
+    rhs = _vec3("acceleration", acceleration) - _jdot_qdot(q, qd, g)
+    return np.linalg.solve(rigid_jacobian(q, g), rhs)
+
+
+@dataclass(frozen=True)
+class HelixTask:
+    """A right-circular helix traversed on a cycloidal (smooth sine) profile.
+
+    Parameters
+    ----------
+    radius : float
+        R [m], > 0. 0.25 (SPEC §7).
+    pitch : float
+        Rise per full turn p [m], finite. 0.025 (SPEC §7).
+    sweep : float
+        Angle turned about the axis [rad], > 0. 3π (SPEC §7).
+    duration : float
+        Time of the move T [s], > 0. 1.0 (SPEC §7).
+    start_time : float
+        Start of the move [s]. 0.
+    center : tuple of 3 float
+        Point of the axis at the start height [m]. (1.2, 0, 0.12) (module docstring).
+    axis : tuple of 3 float
+        Direction e3 of the helix axis (normalised here). (0, 0, 1): vertical.
+    start_phase : float
+        φ0 [rad]: the start point is c + R (cos φ0 e1 + sin φ0 e2). −π/2.
+        e1 is x₀ projected normal to the axis (y₀ if the axis is along x₀), e2 = e3 × e1.
+    """
+
+    radius: float = 0.25
+    pitch: float = 0.025
+    sweep: float = 3.0 * math.pi
+    duration: float = 1.0
+    start_time: float = 0.0
+    center: tuple = (1.2, 0.0, 0.12)
+    axis: tuple = (0.0, 0.0, 1.0)
+    start_phase: float = -0.5 * math.pi
+
+    def __post_init__(self) -> None:
+        for name in ("radius", "sweep", "duration"):
+            object.__setattr__(self, name, require_positive(name, getattr(self, name)))
+        for name in ("pitch", "start_time", "start_phase"):
+            object.__setattr__(self, name, require_finite(name, getattr(self, name)))
+        object.__setattr__(self, "center", tuple(_vec3("center", self.center)))
+        a = _vec3("axis", self.axis)
+        if np.linalg.norm(a) == 0.0:
+            raise ValueError(f"axis = {self.axis!r} must not be the zero vector")
+        object.__setattr__(self, "axis", tuple(a / np.linalg.norm(a)))
+
+    # ------------------------------------------------------------------ geometry
+    @property
+    def frame(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(e1, e2, e3): in-plane directions and the axis."""
+        e3 = np.asarray(self.axis)
+        ref = np.array([1.0, 0.0, 0.0]) if abs(e3[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        e1 = ref - (ref @ e3) * e3
+        e1 /= np.linalg.norm(e1)
+        return e1, np.cross(e3, e1), e3
+
+    @property
+    def profile(self) -> RestToRest:
+        """φ(t): the cycloidal move of the helix angle from 0 to ``sweep``."""
+        return RestToRest(0.0, self.sweep, self.duration, self.start_time)
+
+    @property
+    def end_time(self) -> float:
+        """End of the move [s]."""
+        return self.start_time + self.duration
+
+    @property
+    def rise(self) -> float:
+        """Advance along the axis over the sweep [m]: p · sweep / 2π."""
+        return self.pitch * self.sweep / (2.0 * math.pi)
+
+    @property
+    def path_length(self) -> float:
+        """Length of the helix arc [m]: sweep · √(R² + (p/2π)²)."""
+        return self.sweep * math.hypot(self.radius, self.pitch / (2.0 * math.pi))
+
+    def point_at_angle(self, phi) -> np.ndarray:
+        """X(φ) [m] for helix angle(s) φ [rad]; shape ``φ.shape + (3,)``."""
+        phi = np.asarray(phi, dtype=float)
+        e1, e2, e3 = self.frame
+        a = self.start_phase + phi
+        lead = self.pitch / (2.0 * math.pi)
+        return (np.asarray(self.center) + self.radius * (np.cos(a)[..., None] * e1
+                                                         + np.sin(a)[..., None] * e2)
+                + (lead * phi)[..., None] * e3)
+
+    def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(X, Ẋ, Ẍ) [m, m/s, m/s²] at time t [s] (at rest before and after the move)."""
+        phi, dphi, ddphi = self.profile.derivatives(float(t), 3)
+        e1, e2, e3 = self.frame
+        a = self.start_phase + phi
+        ca, sa = math.cos(a), math.sin(a)
+        lead = self.pitch / (2.0 * math.pi)
+        radial = ca * e1 + sa * e2
+        tangent = -sa * e1 + ca * e2
+        x = np.asarray(self.center) + self.radius * radial + lead * phi * e3
+        v = (self.radius * tangent + lead * e3) * dphi
+        acc = (self.radius * tangent + lead * e3) * ddphi - self.radius * dphi**2 * radial
+        return x, v, acc
+
+    def position(self, t: float) -> np.ndarray:
+        """X(t) [m]."""
+        return self(t)[0]
+
+    @property
+    def start_point(self) -> np.ndarray:
+        """X at the start [m]."""
+        return self.point_at_angle(0.0)
+
+    @property
+    def end_point(self) -> np.ndarray:
+        """X at the end (the stage-II target) [m]."""
+        return self.point_at_angle(self.sweep)
+
+    def sample(self, count: int = 400) -> np.ndarray:
+        """``count`` points along the whole helix (uniform in φ), (count, 3) [m]."""
+        return self.point_at_angle(np.linspace(0.0, self.sweep, int(count)))
+
+
+class HelixJointReference:
+    """The desired joint path of a helix task: ``reference(t) -> (q, q̇, q̈)``.
+
+    Closed-form inverse kinematics of the rigid arm at every call (≈ 20 µs), so it can be
+    the ``reference`` of :class:`flexexu.control.ComputedTorqueController`; ``end_time`` is
+    the task's end (where the two-stage controller switches).
+
+    Parameters
+    ----------
+    task : HelixTask
+    geometry : ArmGeometry, optional
+    elbow : {"up", "down"}
+    """
+
+    def __init__(self, task: HelixTask, geometry: ArmGeometry | None = None, elbow: str = "up"):
+        if not isinstance(task, HelixTask):
+            raise ValueError(f"task = {task!r} must be a HelixTask")
+        self.task = task
+        self.geometry = geometry if geometry is not None else ArmGeometry()
+        self.elbow = elbow
+        self.end_time = task.end_time
+        self.start = inverse_kinematics(task.start_point, self.geometry, elbow)
+        self.end = inverse_kinematics(task.end_point, self.geometry, elbow)
+
+    def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        x, v, a = self.task(t)
+        q = inverse_kinematics(x, self.geometry, self.elbow)
+        qd = joint_rates(q, v, self.geometry)
+        qdd = joint_accelerations(q, qd, a, self.geometry)
+        return q, qd, qdd
+
+    def sample(self, times) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(q, q̇, q̈) at an array of times, each (n, 3)."""
+        rows = [self(float(t)) for t in np.atleast_1d(times)]
+        return tuple(np.array([r[k] for r in rows]) for k in range(3))
+
+
+@dataclass(frozen=True)
+class SingularityMargins:
+    """How far a joint path stays from the singularities of the elbow arm.
+
+    Attributes
+    ----------
+    min_abs_sin_theta3 : float
+        min |sin θ3| (0 at the elbow singularities θ3 = 0, ±π) [-].
+    min_horizontal_reach : float
+        min distance of the tip from the joint-1 axis [m] (0: shoulder singularity).
+    min_abs_det_jacobian : float
+        min |det J| [m³].
+    theta3_range : tuple of 2 float
+        (min, max) of θ3 along the path [rad].
+    max_joint_rate, max_joint_acceleration : numpy.ndarray
+        Per joint max |q̇| [rad/s], max |q̈| [rad/s²].
+    """
+
+    min_abs_sin_theta3: float
+    min_horizontal_reach: float
+    min_abs_det_jacobian: float
+    theta3_range: tuple[float, float]
+    max_joint_rate: np.ndarray
+    max_joint_acceleration: np.ndarray
+
+
+def singularity_margins(task: HelixTask | None = None, geometry: ArmGeometry | None = None,
+                        samples: int = 501) -> SingularityMargins:
+    """Measure the joint path of ``task`` (default :class:`HelixTask`) on ``samples`` times."""
+    task = task if task is not None else HelixTask()
+    ref = HelixJointReference(task, geometry)
+    times = np.linspace(task.start_time, task.end_time, int(samples))
+    q, qd, qdd = ref.sample(times)
+    x = np.array([task.position(float(t)) for t in times])
+    dets = [abs(np.linalg.det(rigid_jacobian(qq, ref.geometry))) for qq in q]
+    return SingularityMargins(
+        min_abs_sin_theta3=float(np.min(np.abs(np.sin(q[:, 2])))),
+        min_horizontal_reach=float(np.min(np.hypot(x[:, 0], x[:, 1]))),
+        min_abs_det_jacobian=float(np.min(dets)),
+        theta3_range=(float(q[:, 2].min()), float(q[:, 2].max())),
+        max_joint_rate=np.max(np.abs(qd), axis=0),
+        max_joint_acceleration=np.max(np.abs(qdd), axis=0),
+    )
