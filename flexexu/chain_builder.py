@@ -265,6 +265,8 @@ class ChainModel:
     _revolute_points: list = field(default_factory=list, repr=False)
     _clamps: list = field(default_factory=list, repr=False)
     _revolutes: list = field(default_factory=list, repr=False)
+    # all cable elements stacked for vectorised evaluation (see _stack_cables)
+    _cable_stack: dict = field(default_factory=dict, repr=False)
 
     # ---------------------------------------------------------------- set-up after Assemble
     def _finish(self) -> None:
@@ -321,6 +323,7 @@ class ChainModel:
         self.mass_matrix = mass
         self._bodies = bodies
         self._cables = cables
+        self._cable_stack = _stack_cables(cables)
 
         cols = []
         for node, s_q, s_v in self.sensors:
@@ -476,7 +479,18 @@ class ChainModel:
     def _element_fields(self, q, idx, le, xi, derivative):
         s = cable_shape_functions(xi, le, derivative)  # (ng, 4)
         e = q[..., idx].reshape(q.shape[:-1] + (4, 2))
-        return np.einsum("ga,...ak->...gk", s, e)
+        return np.matmul(s, e)
+
+    def _stacked_fields(self, q, rule: str, derivative: int):
+        """Field (derivative) of every cable element at the points of ``rule``:
+        shape (..., n_elements, n_points, 2)."""
+        st = self._cable_stack
+        e = q[..., st["idx"]].reshape(q.shape[:-1] + (st["n"], 4, 2))
+        s = st["S"][(rule, derivative)]
+        if q.ndim == 1:
+            return np.matmul(s, e)
+        # many samples: one GEMM per element (einsum's optimised path) beats batched 4×4 matmuls
+        return np.einsum("ega,...eak->...egk", s, e, optimize=True)
 
     def gauge_curvatures(self, q) -> np.ndarray:
         """Curvature κ = (r' × r'')/|r'|² [1/m] at every gauge (Exudyn's CurvatureLocal;
@@ -508,26 +522,22 @@ class ChainModel:
     def kinetic_energy(self, v) -> np.ndarray:
         """½ vᵀ M v [J] with the (configuration-independent) system mass matrix."""
         v = np.asarray(v, dtype=float)
-        return 0.5 * np.einsum("...i,ij,...j->...", v, self.mass_matrix, v)
+        return 0.5 * np.sum((v @ self.mass_matrix) * v, axis=-1)
 
     def strain_energy(self, q) -> np.ndarray:
         """Elastic energy of the cables, Σ ∫ ½EI κ² + ½EA ε² dx [J] (Exudyn's Gauss rules)."""
         q = np.asarray(q, dtype=float)
-        total = np.zeros(q.shape[:-1])
-        for _, idx, le, link in self._cables:
-            pts, w = _GAUSS_BENDING
-            xi = 0.5 * (pts + 1.0)
-            r1 = self._element_fields(q, idx, le, xi, 1)
-            r2 = self._element_fields(q, idx, le, xi, 2)
-            cross = r1[..., 0] * r2[..., 1] - r1[..., 1] * r2[..., 0]
-            kappa = cross / np.sum(r1 * r1, axis=-1)
-            total += 0.25 * le * link.EI * np.sum(w * kappa**2, axis=-1)
-            pts, w = _GAUSS_AXIAL
-            xi = 0.5 * (pts + 1.0)
-            r1 = self._element_fields(q, idx, le, xi, 1)
-            eps = np.sqrt(np.sum(r1 * r1, axis=-1)) - 1.0
-            total += 0.25 * le * link.EA * np.sum(w * eps**2, axis=-1)
-        return total
+        if not self._cables:
+            return np.zeros(q.shape[:-1])
+        st = self._cable_stack
+        r1 = self._stacked_fields(q, "bending", 1)
+        r2 = self._stacked_fields(q, "bending", 2)
+        cross = r1[..., 0] * r2[..., 1] - r1[..., 1] * r2[..., 0]
+        kappa = cross / np.sum(r1 * r1, axis=-1)
+        total = (kappa**2 @ _GAUSS_BENDING[1]) @ st["bending_factor"]
+        r1 = self._stacked_fields(q, "axial", 1)
+        eps = np.sqrt(np.sum(r1 * r1, axis=-1)) - 1.0
+        return total + (eps**2 @ _GAUSS_AXIAL[1]) @ st["axial_factor"]
 
     def spring_energy(self, q) -> np.ndarray:
         """Σ ½ k (θ − θ_rest)² of the joint springs [J]."""
@@ -545,11 +555,9 @@ class ChainModel:
             return total
         for idx, m, _ in self._bodies:
             total -= m * (g[0] * q[..., idx[0]] + g[1] * q[..., idx[1]])
-        pts, w = _GAUSS_MASS
-        xi = 0.5 * (pts + 1.0)
-        for _, idx, le, link in self._cables:
-            r = self._element_fields(q, idx, le, xi, 0)
-            total -= link.rhoA * 0.5 * le * np.sum(w * (r @ g), axis=-1)
+        if self._cables:
+            r = self._stacked_fields(q, "mass", 0)
+            total -= ((r @ g) @ _GAUSS_MASS[1]) @ self._cable_stack["mass_factor"]
         return total
 
     def angular_momentum(self, q, v) -> np.ndarray:
@@ -563,14 +571,36 @@ class ChainModel:
             dx = q[..., idx[0]] - r0[0]
             dy = q[..., idx[1]] - r0[1]
             total += m * (dx * v[..., idx[1]] - dy * v[..., idx[0]]) + j_c * v[..., idx[2]]
-        pts, w = _GAUSS_MASS
-        xi = 0.5 * (pts + 1.0)
-        for _, idx, le, link in self._cables:
-            r = self._element_fields(q, idx, le, xi, 0) - r0
-            rd = self._element_fields(v, idx, le, xi, 0)
+        if self._cables:
+            r = self._stacked_fields(q, "mass", 0) - r0
+            rd = self._stacked_fields(v, "mass", 0)
             cross = r[..., 0] * rd[..., 1] - r[..., 1] * rd[..., 0]
-            total += link.rhoA * 0.5 * le * np.sum(w * cross, axis=-1)
+            total += (cross @ _GAUSS_MASS[1]) @ self._cable_stack["mass_factor"]
         return total
+
+
+def _stack_cables(cables: list) -> dict:
+    """Index array, shape functions at the Gauss points of each rule and the per-element
+    quadrature factors of all cable elements, so that fields, energies and momenta are one
+    batched matrix product instead of a Python loop over elements."""
+    if not cables:
+        return {}
+    idx = np.array([c[1] for c in cables], dtype=int)  # (n_el, 8)
+    le = np.array([c[2] for c in cables], dtype=float)
+    rules = {"bending": _GAUSS_BENDING, "axial": _GAUSS_AXIAL, "mass": _GAUSS_MASS}
+    shapes = {}
+    for name, (pts, _) in rules.items():
+        xi = 0.5 * (pts + 1.0)
+        for d in (0, 1, 2):
+            shapes[(name, d)] = np.stack([cable_shape_functions(xi, h, d) for h in le])
+    return {
+        "n": len(cables),
+        "idx": idx,
+        "S": shapes,  # (n_el, n_points, 4) per (rule, derivative)
+        "bending_factor": np.array([0.25 * c[2] * c[3].EI for c in cables]),
+        "axial_factor": np.array([0.25 * c[2] * c[3].EA for c in cables]),
+        "mass_factor": np.array([c[3].rhoA * 0.5 * c[2] for c in cables]),
+    }
 
 
 def _rot(phi: float) -> np.ndarray:
