@@ -675,8 +675,9 @@ def signal_frequencies(t, y, max_components: int = 4, relative_amplitude: float 
     over-long input is resampled by a cubic spline), its mean removed, and a block-Hankel
     matrix of pencil parameter min(N/2, 150) is reduced by SVD to the singular values above
     1e-3 of the largest (at most 30 poles). The poles' angles give the frequencies;
-    amplitudes come from a least-squares fit of all poles. Components below one cycle per window are treated as trend, those above
-    0.9 × Nyquist or decaying by more than e⁻¹⁰ within the window are dropped; of the rest,
+    amplitudes come from a least-squares fit of all poles. Components below one cycle per
+    window are treated as trend, those above 0.9 × Nyquist or decaying by more than e⁻¹⁰
+    within the window are dropped; of the rest,
     those within one cycle per window of a stronger one are merged into it, and those with an
     amplitude of at least ``relative_amplitude`` times the largest are kept (at most
     ``max_components``, by amplitude) and returned lowest first.

@@ -362,11 +362,14 @@ def solar_panel_calibration(out_dir: Path) -> StudyOutput:
                 "experiment-calibrated flexible model: joint 2 lock time", pr.t_lock_joint2,
                 PUBLISHED["t_lock_joint2"]["experiment"], "s", SRC,
                 "rest angles fitted to the experimental times with the rigid model"))
+            gap = (pr.t_lock_joint1 - pr.t_lock_joint2) if pr.t_lock_joint1 else math.nan
             out.checks.append(comparison(
                 "experiment-calibrated flexible model: joint 1 lock time", pr.t_lock_joint1,
                 PUBLISHED["t_lock_joint1"]["experiment"], "s", SRC,
-                "the flexible hub angle crosses π/2 in the first vibration swings after the "
-                "joint-2 lock, as with the default calibration"))
+                f"joint 1 locks {gap:.3g} s after joint 2 (rigid model with these parameters: "
+                f"{r.achieved_s[1]:.4g} s): the weaker preloads of this fit give a slower "
+                "pair, and the vibrating hub angle θ1 reaches π/2 before the mean rotation "
+                "does; friction and the rocker arm are not modelled"))
     # sensitivity of the tip-mass fit to the assumed inertias (FEM-based start is exact here)
     for inertia in (0.0, 1e-2):
         q = p.with_values(tip1={"inertia": inertia}, tip2={"inertia": inertia},
