@@ -1583,6 +1583,15 @@ def comparison_table(flexible: PanelRun | None = None, rigid: PanelRun | None = 
             "Target of the tip-mass fit (the source's simulated values); the experimental "
             "0.49/2.93 Hz can be fitted instead with flexexu calibrate solar-panel "
             "--frequencies 0.49 2.93.")
+    params = (flexible or rigid).params if (flexible or rigid) is not None else None
+    preload = ""
+    if params is not None:
+        tau1, tau2 = params.joint1.initial_spring_torque, params.joint2.initial_spring_torque
+        eps2 = 0.5 * params.link2.thickness * abs(tau2) / params.link2.EI * 1e6
+        preload = (f" Stage 1: the calibrated spring preloads ({tau1:.3g} / {tau2:.3g} N m at "
+                   "t = 0) bend the links at once; at link 2's base the quasi-static strain is "
+                   f"≈ (h/2)·|τ2|/EI = {eps2:.0f} µε, raised by the suddenly applied torque "
+                   "(undamped).")
     for stage, label in (("stage1", "stage 1"), ("stage2", "stage 2"), ("stage3", "stage 3")):
         for link in ("link1", "link2"):
             fm, ex = P["strain"][stage][link]
@@ -1595,7 +1604,7 @@ def comparison_table(flexible: PanelRun | None = None, rigid: PanelRun | None = 
                 "Peak |strain| at the assumed gauge position (0.05 m); it converges slowly "
                 "with elements (curvature is linear per element) and, without damping, the "
                 "vibration after the locks is not reduced by friction as in the experiment. "
-                "Compare orders of magnitude only.")
+                "Compare orders of magnitude only." + (preload if stage == "stage1" else ""))
     return rows
 
 

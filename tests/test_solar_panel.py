@@ -137,10 +137,13 @@ def test_rigid_variant_reproduces_calibrated_lock_times(rigid_run, defaults):
     assert t2 == pytest.approx(2.898, abs=1e-8) and t1 == pytest.approx(4.38, abs=1e-8)
 
 
-def test_rigid_lock_times_agree_with_independent_integration(defaults):
-    """Another parameter set: Exudyn's rigid variant vs the scipy rigid-body integration
-    (flexexu.rigid_chain, DOP853 rtol 1e-10). 1 ms (issue 4); measured ~1e-5 s."""
-    p = _other_params(defaults)
+def test_rigid_lock_times_agree_with_independent_integration(defaults, tmp_path):
+    """Another parameter file: Exudyn's rigid variant vs the scipy rigid-body integration
+    (flexexu.rigid_chain, DOP853 rtol 1e-10). 1 ms (issue 4); measured ~3e-8 s."""
+    path = tmp_path / "other.toml"
+    path.write_text(_other_params(defaults).to_toml())
+    p = load_parameters(path)
+    assert p == _other_params(defaults)
     ex = run_panel(p, "rigid", end_time=8.0)
     ref = simulate_rigid(panel_chain(p), 8.0, output_interval=0.05, rtol=1e-10, atol=1e-12)
     assert ex.lock_order == (2, 1)
@@ -262,9 +265,11 @@ def test_rigid_lock_matches_independent_impulse(rigid_run, defaults):
     assert ev.angular_momentum_before == pytest.approx(rv.angular_momentum_before, rel=1e-3)
 
 
-def test_unreachable_lock_is_reported(defaults):
+def test_unreachable_lock_is_reported(tmp_path):
     """A lock angle the motion never reaches: the run completes and says so."""
-    p = defaults.with_values(joint1={"lock_angle": 6.0})
+    path = tmp_path / "far.toml"
+    path.write_text("[joint1]\nlock_angle = 6.0\n")
+    p = load_parameters(path)
     pr = run_panel(p, "rigid", end_time=6.0)
     s = pr.summary()
     assert s["t_lock_joint1"] is None and s["locked"] == {"joint1": False, "joint2": True}
