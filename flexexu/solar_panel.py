@@ -1548,6 +1548,7 @@ def comparison_table(flexible: PanelRun | None = None, rigid: PanelRun | None = 
         return {"rigid": getattr(rigid, attr) if rigid else None,
                 "flexible": getattr(flexible, attr) if flexible else None}
 
+    params = (flexible or rigid).params if (flexible or rigid) is not None else None
     vib = ""
     if flexible is not None and flexible.run.events:
         ev = flexible.run.events[0]
@@ -1555,26 +1556,37 @@ def comparison_table(flexible: PanelRun | None = None, rigid: PanelRun | None = 
                f"{ev.ke_before:.3g} J (the lock impulse acts on the small joint inertias; the "
                "links keep their momentum and bend), while the rigid lock removes almost all "
                "the relative kinetic energy.")
+        if ev.joint == 1 and flexible.t_lock_joint1 is not None:
+            k = int(np.searchsorted(flexible.run.t, ev.time))
+            short = flexible.params.joint1.lock_angle - flexible.run.joint_angles[k, 0]
+            vib += (f" At the joint-2 lock θ1 was {short:.3g} rad short of the lock angle; "
+                    f"joint 1 locked {flexible.t_lock_joint1 - ev.time:.3g} s later.")
     add("joint 2 lock time", "s", P["t_lock_joint2"], both("t_lock_joint2"),
         "rigid: calibrated; flexible: prediction",
         "Rigid: target of the rest-angle fit. Flexible: same springs; stage 1 differs from "
         "the rigid motion only by small vibrations. The source's 2.923 s and the experiment's "
         "3.07 s include the unmodelled rocker-arm torque and friction.")
     note = ("Rigid: target of the rest-angle fit. Flexible: the plastic lock of joint 2 sets "
-            "the pair vibrating at ~1.9 Hz; the hub angle θ1 (the base tangent of link 1) swings "
-            "with it and crosses π/2 at the first swings, earlier than the rigid-body rotation "
-            "would. The source's 5.78 s (5.87 s) and the experiment's 6.13 s include the "
-            "rocker-arm torque of the lock mechanism (law not given, not modelled), friction "
-            "and damping that reduce this vibration." + vib)
+            "the pair vibrating (first elastic mode ~1.9 Hz); the hub angle θ1 (the base "
+            "tangent of link 1) swings with it and can cross π/2 in the first swings, earlier "
+            "than the rigid-body rotation would. The source's 5.78 s (5.87 s) and the "
+            "experiment's 6.13 s include the rocker-arm torque of the lock mechanism (law not "
+            "given, not modelled), friction and damping that reduce this vibration." + vib)
     add("joint 1 lock time", "s", P["t_lock_joint1"], both("t_lock_joint1"),
         "rigid: calibrated; flexible: prediction", note)
+    hub_note = ""
+    if params is not None:
+        f_lo, f_hi = (float(fem_locked_modes(params.with_values(joint1={"hub_inertia": j}),
+                                             (2,), 2, 3).frequency_hz[1]) for j in (0.0, 1e-2))
+        hub_note = (f" (2 elements: {f_lo:.4g} Hz at hub-1 inertia 0, {f_hi:.4g} Hz at "
+                    "0.01 kg m²)")
     add("vibration frequency after joint 2 lock", "Hz", P["f_after_joint2"],
         {"flexible": flexible.first_elastic_after_joint2_lock_hz if flexible else None},
         "prediction (depends on the assumed hub inertias)",
         "First elastic mode of the straight pair pinned at joint 1 (hub inertia, spring); it "
-        "falls with the hub-1 inertia (1.891 Hz at 0, 1.87 Hz at 0.01 kg m²), so 1.95 Hz is "
-        "not reachable with the calibrated tip masses: a modelling difference of ~3 % "
-        "(geometry/mass distribution of the hardware, centrifugal stiffening not included).")
+        f"falls with the hub-1 inertia{hub_note}, so 1.95 Hz is not reachable with the "
+        "calibrated tip masses: a modelling difference of ~3 % (mass distribution of the "
+        "hardware; centrifugal stiffening of the rotating pair is not included).")
     for k, key in ((0, "f1_after_joint1"), (1, "f2_after_joint1")):
         f = flexible.frequencies_after_joint1_lock_hz if flexible else None
         add(f"frequency {k + 1} after joint 1 lock", "Hz", P[key],
@@ -1583,7 +1595,6 @@ def comparison_table(flexible: PanelRun | None = None, rigid: PanelRun | None = 
             "Target of the tip-mass fit (the source's simulated values); the experimental "
             "0.49/2.93 Hz can be fitted instead with flexexu calibrate solar-panel "
             "--frequencies 0.49 2.93.")
-    params = (flexible or rigid).params if (flexible or rigid) is not None else None
     preload = ""
     if params is not None:
         tau1, tau2 = params.joint1.initial_spring_torque, params.joint2.initial_spring_torque
