@@ -217,7 +217,7 @@ def _plots(result: SolarPanelResult, out: Path) -> list[Path]:
     if flex is not None:
         r = flex.run
         fig, axes = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
-        for k, (ax, name) in enumerate(zip(axes, ("link1", "link2"))):
+        for ax, name in zip(axes, ("link1", "link2")):
             ax.plot(r.t, 1e6 * r.gauge(name), lw=0.8, color="tab:blue")
             shade = {"stage1": "#ffffff", "stage2": "#eef5ff", "stage3": "#fff3e6",
                      "joint1_first": "#f5eeff"}
