@@ -1,0 +1,137 @@
+"""Tests of the helix task and the 3R arm's rigid inverse kinematics (SPEC §7)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from flexexu.arm3d import ThreeRArmParameters, rigid_frames
+from flexexu.helix import (
+    ArmGeometry,
+    HelixJointReference,
+    HelixTask,
+    forward_kinematics,
+    inverse_kinematics,
+    joint_accelerations,
+    joint_rates,
+    rigid_jacobian,
+    singularity_margins,
+)
+
+TASK = HelixTask()
+TIMES = np.linspace(0.0, 1.0, 41)
+
+
+def test_helix_geometry_matches_spec_numbers():
+    # SPEC §7: radius 0.25 m, pitch 0.025 m, 3π about the axis → rise 0.0375 m
+    pts = TASK.sample(301)
+    axis = np.asarray(TASK.axis)
+    rel = pts - np.asarray(TASK.center)
+    radial = rel - np.outer(rel @ axis, axis)
+    np.testing.assert_allclose(np.linalg.norm(radial, axis=1), 0.25, rtol=1e-14)
+    assert TASK.rise == pytest.approx(0.0375, rel=1e-14)
+    np.testing.assert_allclose(TASK.end_point - TASK.start_point, [0.0, 0.5, 0.0375], atol=1e-14)
+    # the angle turned about the axis is 3π: start and end on opposite sides
+    np.testing.assert_allclose(radial[0], -radial[-1], atol=1e-14)
+
+
+def test_profile_rests_at_both_ends_and_covers_the_arc_length():
+    for t in (0.0, 1.0, 1.5):
+        _, v, a = TASK(t)
+        assert np.all(v == 0.0) and np.all(a == 0.0)  # exact rest values (RestToRest)
+    # ∫|Ẋ| dt = sweep · √(R² + (p/2π)²) (Simpson on 2001 points; error ~1e-12)
+    t = np.linspace(0.0, 1.0, 2001)
+    speed = np.array([np.linalg.norm(TASK(tt)[1]) for tt in t])
+    h = t[1] - t[0]
+    arc = h / 3 * (speed[0] + speed[-1] + 4 * speed[1:-1:2].sum() + 2 * speed[2:-1:2].sum())
+    assert arc == pytest.approx(TASK.path_length, rel=1e-9)
+    assert TASK.path_length == pytest.approx(3 * math.pi * math.hypot(0.25, 0.025 / (2 * math.pi)))
+
+
+def test_velocity_and_acceleration_are_derivatives_of_the_path():
+    # central differences, step 1e-5 s: truncation ~1e-10 relative
+    h = 1e-5
+    for t in (0.1, 0.37, 0.5, 0.81):
+        x0, v, a = TASK(t)
+        xp, vp, _ = TASK(t + h)
+        xm, vm, _ = TASK(t - h)
+        np.testing.assert_allclose((xp - xm) / (2 * h), v, atol=1e-8 * np.abs(v).max())
+        np.testing.assert_allclose((vp - vm) / (2 * h), a, atol=1e-7 * np.abs(a).max())
+
+
+def test_inverse_kinematics_inverts_forward_kinematics_on_both_branches():
+    g = ArmGeometry()
+    for t in TIMES:
+        x = TASK.position(float(t))
+        for elbow in ("up", "down"):
+            q = inverse_kinematics(x, g, elbow)
+            np.testing.assert_allclose(forward_kinematics(q, g), x, atol=1e-14)
+            assert (q[2] <= 0.0) if elbow == "up" else (q[2] >= 0.0)
+
+
+def test_kinematics_agree_with_the_plant_and_the_lagrangian_model():
+    from flexexu.lagrange import build_three_r_arm
+
+    lag = build_three_r_arm(rigid=True)
+    params = ThreeRArmParameters()
+    g = ArmGeometry.from_parameters(params)
+    for t in (0.0, 0.3, 0.7, 1.0):
+        q = inverse_kinematics(TASK.position(t), g)
+        tip_plant = rigid_frames(params, q)[2]
+        tip_lag = lag.tool_position(lag.coordinates(joints=q))
+        # same D-H placement: equal to round-off
+        np.testing.assert_allclose(tip_plant, TASK.position(t), atol=1e-14)
+        np.testing.assert_allclose(tip_lag, TASK.position(t), atol=1e-13)
+        np.testing.assert_allclose(lag.tool_jacobian(lag.coordinates(joints=q))[:, :3],
+                                   rigid_jacobian(q, g), atol=1e-12)
+
+
+def test_jacobian_and_joint_rates_against_finite_differences():
+    ref = HelixJointReference(TASK)
+    h = 1e-5
+    for t in (0.12, 0.5, 0.77):
+        q, qd, qdd = ref(t)
+        qp, qdp, _ = ref(t + h)
+        qm, qdm, _ = ref(t - h)
+        # central differences of the IK path: truncation O(h² q''') ≈ 1e-8 rad/s
+        np.testing.assert_allclose((qp - qm) / (2 * h), qd, atol=1e-6)
+        np.testing.assert_allclose((qdp - qdm) / (2 * h), qdd, atol=1e-4)
+        jac = np.column_stack([(forward_kinematics(q + h * e) - forward_kinematics(q - h * e))
+                               / (2 * h) for e in np.eye(3)])
+        np.testing.assert_allclose(jac, rigid_jacobian(q), atol=1e-9)
+        x, v, a = TASK(t)
+        np.testing.assert_allclose(rigid_jacobian(q) @ joint_rates(q, v), v, atol=1e-12)
+        assert joint_accelerations(q, qd, a).shape == (3,)
+
+
+def test_path_stays_away_from_singularities_as_documented():
+    m = singularity_margins()
+    # module docstring: |sin θ3| >= 0.83, horizontal reach >= 0.95 m, θ3 in ≈ [−123°, −85°]
+    assert m.min_abs_sin_theta3 > 0.83
+    assert m.min_horizontal_reach == pytest.approx(0.95, abs=1e-9)
+    assert math.degrees(m.theta3_range[0]) > -124 and math.degrees(m.theta3_range[1]) < -84
+    assert m.min_abs_det_jacobian > 0.5
+    ref = HelixJointReference(TASK)
+    np.testing.assert_allclose(ref(0.0)[0], ref.start)
+    np.testing.assert_allclose(ref(2.0)[0], ref.end, atol=1e-14)
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    ({"radius": -0.1}, "radius"), ({"sweep": 0.0}, "sweep"), ({"duration": 0.0}, "duration"),
+    ({"axis": (0.0, 0.0, 0.0)}, "axis"), ({"center": (1.0, 2.0)}, "center"),
+    ({"pitch": float("nan")}, "pitch"),
+])
+def test_task_rejects_bad_values(kwargs, field):
+    with pytest.raises(ValueError, match=field):
+        HelixTask(**kwargs)
+
+
+def test_inverse_kinematics_rejects_unreachable_points():
+    with pytest.raises(ValueError, match="out of reach"):
+        inverse_kinematics([3.0, 0.0, 0.12])
+    with pytest.raises(ValueError, match="shoulder singularity"):
+        inverse_kinematics([0.0, 0.0, 1.0])
+    with pytest.raises(ValueError, match="elbow"):
+        inverse_kinematics([1.2, 0.0, 0.12], elbow="sideways")
+    with pytest.raises(ValueError, match="l2"):
+        ArmGeometry(l2=0.0)
