@@ -113,4 +113,34 @@ def mechanism_frequencies(name: str, method: str, q=None, joints: str = "locked"
 
 
 def _solar_panel(method, q, joints, count, n, params):
-    raise ValueError("model 'solar-panel' modal analysis is not wired yet")
+    from flexexu.solar_panel import load_parameters, locked_configuration, parameters_from_dict
+
+    p = parameters_from_dict(params) if params else load_parameters()
+    if q is None:  # the deployed configuration: both lock angles
+        q = (p.joint1.lock_angle, p.joint2.lock_angle)
+    if len(q) != 2:
+        raise ValueError(f"q = {list(q)}: the two-panel array needs 2 joint angles [rad]")
+    if method == "ancf":
+        from flexexu.chain_builder import chain_modes
+
+        chain = locked_configuration(p, n, theta1=q[0], theta2=q[1])
+        modes = chain_modes(chain, held=(0, 1) if joints == "locked" else ())
+        omega = np.asarray(modes.omega_rad_s)[:count]
+        return ModalResult("ancf", omega, elements=n,
+                           info={"mechanism": "solar-panel", "joints": joints, "q_rad": list(q)})
+    from flexexu.lagrange import ChainSpec, DHJoint, FlexibleLink, Hub, build_model, mechanism_modes
+    from flexexu.lagrange.arms import tip_rigid_body
+
+    from flexexu.beam import TipBody
+
+    joint_params, tips = (p.joint1, p.joint2), (p.tip1, p.tip2)
+    specs = []
+    for i, (jp, a) in enumerate(zip(joint_params, (0.0, p.link1.length))):
+        specs.append(DHJoint(a=a, stiffness=jp.spring_stiffness, rest=jp.spring_rest_angle,
+                             hub=Hub(inertia=jp.hub_inertia)))
+    disc = "amm" if method == "lagrange-amm" else "fem"
+    links = tuple(FlexibleLink(lp.beam, disc, n, tip=tip_rigid_body(TipBody(t.mass, t.inertia)))
+                  for lp, t in zip((p.link1, p.link2), tips))
+    model = build_model(ChainSpec(joints=tuple(specs), links=links, spatial=False,
+                                  name="solar-panel"))
+    return mechanism_modes(model, q=list(q), joints=joints, count=count)

@@ -61,3 +61,48 @@ def test_modes_cli_model_json_and_errors():
 def test_unknown_mechanism_is_an_error(method):
     with pytest.raises(ValueError, match="model"):
         mechanism_frequencies("four-r-arm", method)
+
+
+def test_solar_panel_straight_locked_lagrange_fem_equals_exudyn_same_mesh():
+    lag = mechanism_frequencies("solar-panel", "lagrange-fem", count=4, n=3)
+    exu = mechanism_frequencies("solar-panel", "ancf", count=4, n=3)
+    # Straight cantilever (both locks): planar Hermite cubic links with identical tip bodies
+    # and hubs; bending and axial motion decouple exactly, so the two discrete systems are the
+    # same (1e-6: eigen-solver round-off, cf. the ANCF = FEM tests).
+    np.testing.assert_allclose(exu.omega_rad_s, lag.omega_rad_s, rtol=1e-6)
+
+
+# Free joints are linearised where the springs are relaxed (the default rest angles), i.e. at
+# an equilibrium, so neither model needs preload terms.
+REST = (3.516874026886401, -4.9904101950443795)
+
+
+@pytest.mark.parametrize("joints, q", [("locked", (0.3, 0.4)), ("free", REST)])
+def test_solar_panel_bent_configurations_differ_only_by_axial_flexibility(joints, q):
+    import dataclasses
+
+    from flexexu.chain_builder import chain_modes
+    from flexexu.solar_panel import load_parameters, locked_configuration
+
+    lag = mechanism_frequencies("solar-panel", "lagrange-fem", q=q, joints=joints, count=4, n=3)
+    chain = locked_configuration(load_parameters(), 3, theta1=q[0], theta2=q[1])
+    errors = []
+    for ea in (1e6, 1e7):
+        stiff = dataclasses.replace(chain, links=tuple(dataclasses.replace(lk, EA=ea)
+                                                       for lk in chain.links))
+        w = np.asarray(chain_modes(stiff, held=(0, 1) if joints == "locked" else ()).omega_rad_s)
+        errors.append(np.max(np.abs(w[:4] / lag.omega_rad_s - 1)))
+    # With the panels not collinear, bending of one panel is axial load on the other: the
+    # Exudyn cables are axially flexible (EA), the Lagrangian links axially rigid. The whole
+    # difference must therefore fall as 1/EA (ratio 10 per decade, ±20 %), and be small at the
+    # default EA = 1e7 (< 1e-4).
+    assert 8.0 < errors[0] / errors[1] < 12.0, errors
+    assert errors[1] < 1e-4
+
+
+def test_solar_panel_default_parameters_give_calibrated_stage3_frequencies():
+    res = mechanism_frequencies("solar-panel", "lagrange-fem", count=2, n=2)
+    # SPEC §8: the source's flexible model (2 elements/link) gives 0.39 and 2.73 Hz after the
+    # joint-1 lock; the default tip masses are calibrated to them in Exudyn — the independent
+    # Lagrangian model must agree to the 3 printed digits.
+    np.testing.assert_allclose(res.frequency_hz, [0.39, 2.73], atol=5e-3)
