@@ -300,11 +300,14 @@ def simulate_rigid(
                                         dense_output=False)
         if sol.status < 0:
             raise RuntimeError(f"rigid-chain integration failed at t = {sol.t[-1]}: {sol.message}")
-        th_all = np.tile(fixed, (sol.t.size, 1))
-        w_all = np.zeros((sol.t.size, n))
-        th_all[:, free] = sol.y[: len(free)].T
-        w_all[:, free] = sol.y[len(free):].T
-        ts.append(sol.t)
+        # scipy returns plain empty lists when an event ends the solve before the first t_eval
+        sol_t = np.asarray(sol.t, dtype=float)
+        sol_y = np.asarray(sol.y, dtype=float).reshape(2 * len(free), sol_t.size)
+        th_all = np.tile(fixed, (sol_t.size, 1))
+        w_all = np.zeros((sol_t.size, n))
+        th_all[:, free] = sol_y[: len(free)].T
+        w_all[:, free] = sol_y[len(free):].T
+        ts.append(sol_t)
         ths.append(th_all)
         ws.append(w_all)
         if sol.status != 1:

@@ -132,3 +132,24 @@ def test_constant_and_time_torques():
     np.testing.assert_allclose(r.joint_angles[:, 0], 0.1 / j * r.t**2, atol=1e-10)
     r = simulate_rigid(Chain(links=(link,), joints=(Joint(torque=lambda t: 0.6 * t),)), 1.0)
     np.testing.assert_allclose(r.joint_angles[:, 0], 0.1 / j * r.t**3, atol=1e-10)
+
+
+def test_two_locks_within_one_output_interval_do_not_crash():
+    # Regression: scipy returns empty lists for t/y when an event ends a segment before its
+    # first output time; two locks inside one (coarse) output interval used to crash.
+    import math
+
+    from flexexu.chain import Chain, Joint, Lock, RigidLink
+    from flexexu.rigid_chain import simulate_rigid
+
+    link = RigidLink(mass=0.5, length=1.0, inertia=0.5 / 12)
+    chain = Chain(
+        links=(link, link),
+        joints=(Joint(hub_inertia=1e-3, spring_stiffness=0.08, spring_rest_angle=2.0,
+                      lock=Lock(math.pi / 2, "increasing")),
+                Joint(hub_inertia=1e-3, spring_stiffness=0.08, spring_rest_angle=-1.0,
+                      initial_angle=math.pi, lock=Lock(0.0, "decreasing"))),
+    )
+    res = simulate_rigid(chain, end_time=20.0, output_interval=10.0)
+    assert len(res.events) == 2
+    assert res.events[0].time < res.events[1].time < 10.0
