@@ -97,7 +97,7 @@ class TipBody:
         object.__setattr__(self, "first_moment", d)
 
     @classmethod
-    def from_offset(cls, mass: float, offset: float, inertia_cm: float = 0.0) -> "TipBody":
+    def from_offset(cls, mass: float, offset: float, inertia_cm: float = 0.0) -> TipBody:
         """Tip body of mass [kg] with centre of mass ``offset`` [m] beyond the beam end along
         its axis and rotary inertia ``inertia_cm`` [kg m²] about that centre of mass."""
         return cls(mass=mass, inertia=inertia_cm + mass * offset**2, first_moment=mass * offset)

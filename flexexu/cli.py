@@ -11,7 +11,7 @@ import json
 import sys
 from pathlib import Path
 
-__all__ = ["main", "UsageError"]
+__all__ = ["UsageError", "main"]
 
 
 class UsageError(ValueError):
@@ -21,7 +21,7 @@ class UsageError(ValueError):
 class _Parser(argparse.ArgumentParser):
     """argparse that reports an error as one line and exit code 2 (no usage dump)."""
 
-    def error(self, message: str):  # noqa: D401 - argparse API
+    def error(self, message: str):
         raise UsageError(message)
 
 

@@ -42,10 +42,9 @@ def read_params_file(path: str | Path) -> dict:
 
 
 def _three_r_arm(method, q, joints, count, n, params):
+    from flexexu.arm3d import ArmConfiguration
     from flexexu.lagrange import mechanism_modes
     from flexexu.lagrange.arms import ThreeRArmParams, mechanism_model
-
-    from flexexu.arm3d import ArmConfiguration
 
     p = ThreeRArmParams.from_dict(params) if params else ThreeRArmParams()
     if q is None:  # the plant's documented nominal pose, away from singularities
@@ -128,14 +127,13 @@ def _solar_panel(method, q, joints, count, n, params):
         omega = np.asarray(modes.omega_rad_s)[:count]
         return ModalResult("ancf", omega, elements=n,
                            info={"mechanism": "solar-panel", "joints": joints, "q_rad": list(q)})
+    from flexexu.beam import TipBody
     from flexexu.lagrange import ChainSpec, DHJoint, FlexibleLink, Hub, build_model, mechanism_modes
     from flexexu.lagrange.arms import tip_rigid_body
 
-    from flexexu.beam import TipBody
-
     joint_params, tips = (p.joint1, p.joint2), (p.tip1, p.tip2)
     specs = []
-    for i, (jp, a) in enumerate(zip(joint_params, (0.0, p.link1.length))):
+    for jp, a in zip(joint_params, (0.0, p.link1.length)):
         specs.append(DHJoint(a=a, stiffness=jp.spring_stiffness, rest=jp.spring_rest_angle,
                              hub=Hub(inertia=jp.hub_inertia)))
     disc = "amm" if method == "lagrange-amm" else "fem"

@@ -10,7 +10,7 @@ import numpy as np
 from flexexu._checks import require_int_at_least
 from flexexu.beam import BeamProperties, TipBody
 
-__all__ = ["ModalResult", "METHODS", "link_modes"]
+__all__ = ["METHODS", "ModalResult", "link_modes"]
 
 METHODS = ("amm", "fem", "ancf")
 

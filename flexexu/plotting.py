@@ -7,10 +7,10 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from flexexu.modal import ModalResult  # noqa: E402
+from flexexu.modal import ModalResult
 
 __all__ = ["plot_modal_result"]
 

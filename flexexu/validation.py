@@ -21,12 +21,20 @@ import json
 import math
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Callable
 
-__all__ = ["Check", "Study", "study", "check", "comparison", "run_suite", "write_report",
-           "load_suite"]
+__all__ = [
+    "Check",
+    "Study",
+    "check",
+    "comparison",
+    "load_suite",
+    "run_suite",
+    "study",
+    "write_report",
+]
 
 
 @dataclass(frozen=True)
