@@ -375,10 +375,11 @@ class Stage2Analysis:
         Continuous-time equivalents ``s`` (for ZOH: ``log(z)/P``, so Re s is the decay rate
         per second; Im s is aliased above the Nyquist rate π/P) [1/s].
     mode1 : complex
-        The eigenvalue whose eigenvector has the largest share in the first modal coordinate.
+        The first bending mode's eigenvalue (Im >= 0): the one whose eigenvector's Rayleigh
+        quotient (flexible block) is nearest to the open-loop first bending frequency.
     mode1_frequency : float
-        Its undamped frequency |s| for the continuous law, else the open-loop first mode
-        frequency [rad/s].
+        Its damped frequency [rad/s]: |Im s|, for ZOH the alias ``±Im s + 2πj/P`` nearest to
+        the eigenvector's flexible-block Rayleigh quotient (not aliased).
     spectral_abscissa : float
         max Re s [1/s] (> 0: unstable).
     """
@@ -489,22 +490,40 @@ def stage2_analysis(params: SingleLinkParameters | None = None, law: str = "spec
         A = np.block([[np.zeros((n, n)), np.eye(n)],
                       [-Minv @ (K - B @ L[None, :n]), -Minv @ (D - B @ L[None, n:])]])
         s, V = np.linalg.eig(A)
-        freq = None
     else:
         period = require_positive("period", period)
         A = zoh_step_map(M, K, B, -L[None, :n], -L[None, n:], period, None, damping=D,
                          output_matrix=np.eye(n))
         z, V = np.linalg.eig(A)
         s = np.log(z.astype(complex)) / period
-        freq = omega1
-    disp = np.abs(V[:n])
-    share = disp[1] / np.maximum(np.linalg.norm(disp[1:], axis=0), 1e-300)
-    share = np.where(np.abs(s.imag) > 1e-9, share, 0.0)  # an oscillation, not a real root
-    k = int(np.argmax(share))
+    # Mode 1: among the oscillatory eigenvectors with a fair share (> 5 %) of their kinetic
+    # norm q*Mq in the flexible coordinates, the one whose flexible-block Rayleigh quotient
+    # sqrt(qf*Kff qf / qf*Mff qf) — its bending frequency, not distorted by hub motion and not
+    # aliased — is nearest, on a log scale, to the first bending mode (geometric mean of its
+    # hub-held and free-hub frequencies). The hub loop's eigenvectors carry only a small
+    # quasi-static deflection; the higher modes are far above.
+    Vq = V[:n]
+    Vf = Vq[1:]
+    mf = np.einsum("ik,ij,jk->k", Vf.conj(), M[1:, 1:], Vf).real
+    ray = np.sqrt(np.maximum(np.einsum("ik,ij,jk->k", Vf.conj(), K[1:, 1:], Vf).real, 0.0)
+                  / np.maximum(mf, 1e-300))
+    share = mf / np.maximum(np.einsum("ik,ij,jk->k", Vq.conj(), M, Vq).real, 1e-300)
+    free = np.sqrt(np.sort(np.abs(np.linalg.eigvals(np.linalg.solve(M, K))))[1])
+    w_ref = math.sqrt(omega1 * free)
+    miss = np.abs(np.log(np.maximum(ray, 1e-300) / w_ref))
+    miss[(np.abs(s.imag) < 1e-9 * w_ref) | (share < 0.05)] = np.inf
+    k = int(np.argmin(miss))
     mode1 = complex(s[k].real, abs(s[k].imag))
+    if period is None:
+        freq = abs(s[k].imag)
+    else:  # undo the aliasing: the alias ±Im s + 2πj/P nearest to the Rayleigh quotient
+        wrap = 2.0 * math.pi / period
+        cands = np.concatenate([abs(s[k].imag) + wrap * np.arange(-1, int(ray[k] / wrap) + 2),
+                                -abs(s[k].imag) + wrap * np.arange(0, int(ray[k] / wrap) + 2)])
+        cands = cands[cands > 0]
+        freq = float(cands[np.argmin(np.abs(cands - ray[k]))])
     return Stage2Analysis(law, float(kp_x), float(kv_x), float(strain_gain), p.hub_inertia,
-                          period, zeta, s, mode1, abs(mode1) if freq is None else freq,
-                          float(np.max(s.real)))
+                          period, zeta, s, mode1, freq, float(np.max(s.real)))
 
 
 # ---------------------------------------------------------------------------- run
