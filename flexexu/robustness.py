@@ -76,6 +76,7 @@ multiprocessing.
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -114,6 +115,7 @@ __all__ = [
     "frequency_matrix",
     "hold_growth",
     "make_controller",
+    "quiet_exudyn",
     "simulation_sweep",
     "stiffness_sweep",
 ]
@@ -261,6 +263,20 @@ class ClosedLoopSetup:
         return build_model(spec, shapes_from)
 
 
+@contextmanager
+def quiet_exudyn():
+    """Silence Exudyn's console output (its solver-failure banner goes to stdout and would
+    spoil ``--json`` output); restores the previous setting."""
+    import exudyn as exu
+
+    before = exu.config.printToConsole
+    exu.config.printToConsole = False
+    try:
+        yield
+    finally:
+        exu.config.printToConsole = before
+
+
 def build_plant(setup: ClosedLoopSetup, joint_angles) -> Arm3DModel:
     """The Exudyn plant at rest in static equilibrium under gravity at ``joint_angles``.
 
@@ -292,13 +308,11 @@ def build_plant(setup: ClosedLoopSetup, joint_angles) -> Arm3DModel:
     s.staticSolver.verboseMode = 0
     s.staticSolver.newton.relativeTolerance = 1.0e-8
     s.staticSolver.newton.absoluteTolerance = 1.0e-6
-    exu.SetWriteToConsole(False)
     try:
-        ok = mbs.SolveStatic(s)
+        with quiet_exudyn():
+            ok = mbs.SolveStatic(s)
     except Exception as err:  # Exudyn raises its own SolverError
         raise RuntimeError(f"static solve of the arm failed: {err}") from err
-    finally:
-        exu.SetWriteToConsole(True)
     if ok is False:
         raise RuntimeError("static solve of the arm failed")
     sd = mbs.systemData
@@ -624,17 +638,11 @@ def hold_growth(parameters: dict) -> GrowthResult:
 
     diverged = False
     try:
-        import exudyn as exu
-
-        exu.SetWriteToConsole(False)
-        simulate_arm(model, duration, torque_law=torque, solver=setup.solver(),
-                     record_every=10**9)
-    except RuntimeError:
+        with quiet_exudyn():
+            simulate_arm(model, duration, torque_law=torque, solver=setup.solver(),
+                         record_every=10**9)
+    except (RuntimeError, ValueError):  # solver failure or _Diverged re-raised by Exudyn
         diverged = True
-    finally:
-        import exudyn as exu
-
-        exu.SetWriteToConsole(True)
     t = np.asarray(times)
     d = np.asarray(devs)
     # envelope over windows of 0.05 s after the kick

@@ -49,6 +49,7 @@ from flexexu.robustness import (
     closed_loop_rate,
     frequency_matrix,
     make_controller,
+    quiet_exudyn,
 )
 
 __all__ = ["DIVERGENCE_TIP_ERROR", "SOURCE", "ThreeRArmResult", "add_arguments", "cli", "run"]
@@ -316,18 +317,18 @@ def run(case: int | None = 1, elements: int = 4, stage2: bool = True, end_time: 
             raise _Diverged(f"tip error {x_err:.3g} m > {DIVERGENCE_TIP_ERROR} m at t = {t:.4g} s")
         return tau
 
-    import exudyn as exu
-
     failure = None
-    exu.SetWriteToConsole(False)  # Exudyn's solver-failure banner would pollute --json output
     try:
-        simulate_arm(plant, float(end_time), torque_law=law, solver=setup.solver(),
-                     record_every=10**9)
-    except RuntimeError as err:
+        with quiet_exudyn():  # Exudyn's solver-failure banner would spoil --json output
+            simulate_arm(plant, float(end_time), torque_law=law, solver=setup.solver(),
+                         record_every=10**9)
+    except (RuntimeError, ValueError) as err:
+        # Exudyn re-raises an exception of the torque law (or its own solver failure) with
+        # a traceback appended; keep the first informative line
         t_fail = rows[-1][0] if rows else 0.0
-        failure = f"diverged near t = {t_fail:.3f} s: {err}"
-    finally:
-        exu.SetWriteToConsole(True)
+        lines = [ln.strip() for ln in str(err).splitlines() if ln.strip()]
+        reason = next((ln for ln in lines if ln.startswith("_Diverged")), lines[0] if lines else "")
+        failure = f"stopped near t = {t_fail:.3f} s: {reason.replace('_Diverged: ', '')}"
     wall = time.perf_counter() - t_wall
     if failure is None:
         final = read_arm_state(plant, "current")
