@@ -587,9 +587,9 @@ class SingleLinkResult:
         """Decay rate of the tip vibration after the move [1/s] (> 0 decays, < 0 grows).
 
         Slope of log(max |v| per first-mode period) against time, fitted from the switch
-        until the amplitude falls below 1e-3 of its first value (below that the slow settling
-        of the hub's rigid loop, which also bends the link quasi-statically, takes over) or
-        to the end; NaN with fewer than 3 periods."""
+        until the amplitude falls below 3 % of its first value (from about 0.5 % down the slow
+        settling of the hub's rigid loop, −3.7 and −7.9 1/s with the seed's gains, bends the
+        link quasi-statically and takes over) or to the end; NaN with fewer than 3 periods."""
         t0 = self.settings["move_time_s"]
         per = 2.0 * math.pi / self.settings["mode1_rad_s"]
         edges = np.arange(t0, self.t[-1] - per + 1e-12, per)
@@ -602,7 +602,7 @@ class SingleLinkResult:
         if len(amp) < 3:
             return math.nan
         amp = np.maximum(np.asarray(amp), 1e-300)
-        below = np.nonzero(amp < 1e-3 * amp[0])[0]
+        below = np.nonzero(amp < 3e-2 * amp[0])[0]
         stop = max(3, int(below[0])) if below.size else len(amp)
         return -float(np.polyfit(np.asarray(mid[:stop]), np.log(amp[:stop]), 1)[0])
 
