@@ -534,7 +534,7 @@ def stiffness_sweep(setup: ClosedLoopSetup, stiffness_factors, joint_angles,
     for a, b, va, vb in zip(fs[:-1], fs[1:], vs[:-1], vs[1:]):
         if va > 0.0 >= vb:
             lo, hi = a, b
-            for _ in range(40):
+            for _ in range(30):
                 mid = 0.5 * (lo + hi)
                 if lam(mid) > 0.0:
                     lo = mid
