@@ -439,7 +439,9 @@ def _linear_gains(model, law: str, final: float, kp: float, kv: float, kp_x: flo
 def stage2_analysis(params: SingleLinkParameters | None = None, law: str = "spec",
                     kp_x: float = 100.0, kv_x: float = 40.0, strain_gain: float = 0.02,
                     modes: int = 3, period: float | None = None, structural_damping: float = 0.0,
-                    kp: float = 64.0, kv: float = 32.0, final_angle: float = 1.0) -> Stage2Analysis:
+                    kp: float = 64.0, kv: float = 32.0, final_angle: float = 1.0,
+                    integrator_step: float | None = None,
+                    spectral_radius: float = 0.7) -> Stage2Analysis:
     """Linearise the closed loop of a stage-II law at rest at the target (model = plant).
 
     The plant is the Lagrangian model of :func:`controller_model` (``modes`` assumed modes,
@@ -447,7 +449,9 @@ def stage2_analysis(params: SingleLinkParameters | None = None, law: str = "spec
     clamped mode), the law is the real controller object fed by :func:`lagrange_sensor`; its
     gains ``∂τ/∂(q, q̇)`` come from central differences. Continuous: eigenvalues of
     ``[[0, I], [−M⁻¹(K − B L_q), −M⁻¹(D − B L_v)]]``; ``period``: exact ZOH of the
-    continuous plant over P (:func:`flexexu.control.zoh_step_map`), reported as ``log(z)/P``.
+    continuous plant over P (:func:`flexexu.control.zoh_step_map`), reported as ``log(z)/P``;
+    with ``integrator_step`` h the plant is instead Exudyn's generalized-α recurrence (ρ∞ =
+    ``spectral_radius``) over P/h steps of a held torque (the map the Exudyn runs realise).
 
     Parameters
     ----------
@@ -464,6 +468,10 @@ def stage2_analysis(params: SingleLinkParameters | None = None, law: str = "spec
         ζ1 >= 0.
     final_angle : float
         Target hub angle [rad] (the result does not depend on it: the joint axis is vertical).
+    integrator_step : float, optional
+        Exudyn step h [s] (P must be a multiple); None: exact ZOH of the continuous plant.
+    spectral_radius : float
+        ρ∞ of the generalized-α plant (with ``integrator_step``).
 
     Returns
     -------
@@ -492,8 +500,17 @@ def stage2_analysis(params: SingleLinkParameters | None = None, law: str = "spec
         s, V = np.linalg.eig(A)
     else:
         period = require_positive("period", period)
-        A = zoh_step_map(M, K, B, -L[None, :n], -L[None, n:], period, None, damping=D,
-                         output_matrix=np.eye(n))
+        if integrator_step is None:
+            A = zoh_step_map(M, K, B, -L[None, :n], -L[None, n:], period, None, damping=D,
+                             output_matrix=np.eye(n))
+        else:
+            h = require_positive("integrator_step", integrator_step)
+            hold = int(round(period / h))
+            if hold < 1 or abs(hold * h - period) > 1e-9 * period:
+                raise ValueError(f"period = {period!r} must be a multiple of integrator_step = "
+                                 f"{integrator_step!r}")
+            A = zoh_step_map(M, K, B, -L[None, :n], -L[None, n:], h, spectral_radius, damping=D,
+                             output_matrix=np.eye(n), hold_steps=hold)
         z, V = np.linalg.eig(A)
         s = np.log(z.astype(complex)) / period
     # Mode 1: among the oscillatory eigenvectors with a fair share (> 5 %) of their kinetic
@@ -551,7 +568,8 @@ class SingleLinkResult:
     held_torque : numpy.ndarray
         (nt,) torque acting at each output time [N m].
     analysis : Stage2Analysis
-        Linearised prediction for the law used after the move (ZOH at the control period).
+        Linearised prediction for the law used after the move: the Lagrangian model under
+        Exudyn's generalized-α recurrence with the torque held over the control period.
     wall_time : float
         Wall-clock time of the whole run [s].
     """
@@ -705,8 +723,13 @@ def run(params: SingleLinkParameters | None = None, angle: float = 1.0, move_tim
     estimator = FlexibleCoordinateEstimator(res.model, model)
     qf, _ = estimator.estimate_series(res.coordinates, res.velocities)
     ts, taus = sampled.history()
+    # the prediction on the recurrence the run realises: generalized-α steps h, torque held
+    # over the controller period (exact ZOH if the period is not a multiple of h)
+    period = step if control_period is None else control_period
+    multiple = abs(round(period / step) * step - period) <= 1e-9 * period
     analysis = stage2_analysis(p, law if stage2 else "off", kp_x, kv_x, strain_gain, modes,
-                               control_period, 0.0, kp, kv, angle)
+                               period, 0.0, kp, kv, angle, step if multiple else None,
+                               spectral_radius)
     settings = {"angle_rad": angle, "move_time_s": move_time, "end_time_s": round(float(t[-1]), 9),
                 "stage2": bool(stage2), "law": law, "elements": int(elements), "modes": int(modes),
                 "kp": kp, "kv": kv, "kp_x": kp_x, "kv_x": kv_x, "strain_gain_s": strain_gain,
