@@ -52,7 +52,8 @@ from flexexu.robustness import (
     quiet_exudyn,
 )
 
-__all__ = ["DIVERGENCE_TIP_ERROR", "SOURCE", "ThreeRArmResult", "add_arguments", "cli", "run"]
+__all__ = ["DIVERGENCE_TIP_ERROR", "SOURCE", "ThreeRArmResult", "add_arguments", "analysis", "cli",
+           "run", "write_outputs"]
 
 DIVERGENCE_TIP_ERROR = 1.0
 """A run counts as diverged (and stops) once the tip is this far from its target [m]."""
@@ -410,7 +411,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "eigenvalues) to the summary")
 
 
-def _write_outputs(result: ThreeRArmResult, out: Path, summary: dict) -> list[Path]:
+def write_outputs(result: ThreeRArmResult, out: Path, summary: dict) -> list[Path]:
+    """Write summary.json, timeseries.csv and the figures (errors, elastic, tip_path,
+    torques) of a run into ``out``; returns the paths."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -548,7 +551,7 @@ def cli(args: argparse.Namespace) -> int:
     summary = result.summary()
     if getattr(args, "analysis", False):
         summary["analysis"] = analysis(result)
-    written = _write_outputs(result, Path(args.out), summary) if getattr(args, "out", None) else []
+    written = write_outputs(result, Path(args.out), summary) if getattr(args, "out", None) else []
     if getattr(args, "json", False):
         print(json.dumps(summary, indent=2))
         return 0
