@@ -320,7 +320,7 @@ class HelixJointReference:
 
     def __init__(self, task: HelixTask, geometry: ArmGeometry | None = None, elbow: str = "up"):
         if not isinstance(task, HelixTask):
-            raise ValueError(f"task = {task!r} must be a HelixTask")
+            raise ValueError(f"task = {task!r} must be a HelixTask")  # noqa: TRY004 (project: ValueError)
         self.task = task
         self.geometry = geometry if geometry is not None else ArmGeometry()
         self.elbow = elbow

@@ -46,10 +46,13 @@ default 0.5 (assumption: rotor and housing of equal inertia, both isotropic like
 ``stator_fraction = 0`` is the source's reading as the plant builds it.
 
 *Implicit joint servos were not needed*: with the law's α the explicit derivative gains
-α_jj·Kv are 13–186 N m s/rad at joints 1, 2 (heavy hubs, far below the ZOH limit 2 J/h)
-and 26 N m s/rad at joint 3 with the stator (limit 2·1.64/1e-3 ≈ 3300); without the
-stator α₃₃ Kv = 0.09 is below the plant's limit ≈ 0.4 too — that case fails by drift,
-not by the hold.
+α_jj·Kv are 183 and 105 N m s/rad at joints 1 and 2 (heavy hubs: the hold limit 2 J/h is
+≈ 10⁴) and 26 N m s/rad at joint 3 with the housing; the computed torque makes each joint
+error obey ``ë + Kv ė + Kp e = 0`` up to the hold, whose limit is Kv h < 2, i.e. h < 62 ms.
+Measured (Case 1, stage I, 4 elements): stable for h = 0.5 … 32 ms; the tip error at t = 1 s
+is 10.82, 10.88, 11.01, 11.28, 11.64 cm for h = 0.5, 1, 2, 4, 8 ms (converged to 0.6 % at
+the default 1 ms). Without the housing α₃₃ Kv = 0.09 N m s/rad, below the plant's hold limit
+≈ 0.4 too: that case fails by drift (at h = 1 ms and 0.1 ms alike), not by the hold.
 
 Robustness (SPEC §6)
 --------------------
@@ -75,6 +78,7 @@ multiprocessing.
 
 from __future__ import annotations
 
+import itertools
 import math
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -292,7 +296,7 @@ def build_plant(setup: ClosedLoopSetup, joint_angles) -> Arm3DModel:
     import exudyn as exu
 
     if not isinstance(setup, ClosedLoopSetup):
-        raise ValueError(f"setup = {setup!r} must be a ClosedLoopSetup")
+        raise ValueError(f"setup = {setup!r} must be a ClosedLoopSetup")  # noqa: TRY004
     q0 = tuple(float(v) for v in joint_angles)
     model = build_arm3d(setup.plant_parameters(), ArmConfiguration(joint_angles=q0),
                         locked_joints=True)
@@ -648,7 +652,7 @@ def hold_growth(parameters: dict) -> GrowthResult:
     # envelope over windows of 0.05 s after the kick
     edges = np.arange(0.02, (t[-1] if t.size else 0.0) + 1e-12, 0.05)
     env, centres = [], []
-    for a, b in zip(edges[:-1], edges[1:]):
+    for a, b in itertools.pairwise(edges):
         sel = (t >= a) & (t < b)
         if np.any(sel):
             env.append(float(np.max(d[sel])))

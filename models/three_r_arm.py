@@ -16,11 +16,27 @@ Usage: ``flexexu run three-r-arm --case 1 --out results/3r_case1`` (``--stage2 o
 the final joints with the stage-I law instead; ``--stage2-velocity rigid`` damps with
 Jr q̇r instead of the measured Ẋ).
 
-What the runs show (4 elements, h = 1 ms; see the final report / validation study): the
-SPEC's stage-II law with the measured tip velocity is unstable on this arm (linearised
-growth rate +15.7 1/s at 146 rad/s, Lagrangian model; the plant diverges within ≈ 0.3 s of
-the switch), and a run that diverges is reported as such (``diverged``, ``failure``) with
-its time series up to that point, not hidden.
+Measured (4 elements, h = 1 ms, wall time 3–6 s per run of 2 s; source beside):
+
+=====================================  ==========  ===========  ==============
+quantity                               Case 1      Case 2       source 1 / 2
+=====================================  ==========  ===========  ==============
+max joint error, stage I               2.25°       4.18°        "small" / ≈20°
+tip error at t = 1 s                   10.9 cm     15.3 cm      ≈5 / ≈30 cm
+tip error at t = 2 s, SPEC stage II    diverged    diverged     ≈1 / ≈3 cm
+  (stops at)                           1.48 s      1.44 s
+tip error at t = 2 s, Jr q̇r damping    6.5 cm      6.7 cm
+joint error at t = 2 s, Jr q̇r damping  4.3°        4.5°         — / ≈2°
+tip error at t = 2 s, stage II off     8.9 cm      diverged     (1.77 s)
+=====================================  ==========  ===========  ==============
+
+The SPEC's stage-II law with the measured tip velocity is unstable on this arm
+(linearised rightmost eigenvalue +15.7 ± 146i 1/s, Lagrangian model); with the rigid tip
+velocity Jr q̇r (``--stage2-velocity rigid``) it is stable but adds little damping. A run
+that diverges is reported as such (``diverged``, ``failure``) with its time series up to
+that point, not hidden. The largest residual is an 18 rad/s out-of-plane mode of link 2,
+which carries hub 3 and the joint-3 housing (isotropic hubs: 3.275 kg m² about the vertical
+at its tip) while joint 1 turns ±12°.
 """
 
 from __future__ import annotations

@@ -52,7 +52,7 @@ def test_velocity_and_acceleration_are_derivatives_of_the_path():
     # central differences, step 1e-5 s: truncation ~1e-10 relative
     h = 1e-5
     for t in (0.1, 0.37, 0.5, 0.81):
-        x0, v, a = TASK(t)
+        _x0, v, a = TASK(t)
         xp, vp, _ = TASK(t + h)
         xm, vm, _ = TASK(t - h)
         np.testing.assert_allclose((xp - xm) / (2 * h), v, atol=1e-8 * np.abs(v).max())
@@ -99,7 +99,7 @@ def test_jacobian_and_joint_rates_against_finite_differences():
         jac = np.column_stack([(forward_kinematics(q + h * e) - forward_kinematics(q - h * e))
                                / (2 * h) for e in np.eye(3)])
         np.testing.assert_allclose(jac, rigid_jacobian(q), atol=1e-9)
-        x, v, a = TASK(t)
+        _x, v, a = TASK(t)
         np.testing.assert_allclose(rigid_jacobian(q) @ joint_rates(q, v), v, atol=1e-12)
         assert joint_accelerations(q, qd, a).shape == (3,)
 

@@ -13,19 +13,19 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from flexexu.cli import load_model  # noqa: E402
-from flexexu.helix import HelixJointReference, HelixTask  # noqa: E402
-from flexexu.robustness import (  # noqa: E402
+from flexexu.cli import load_model
+from flexexu.helix import HelixJointReference, HelixTask
+from flexexu.robustness import (
     ClosedLoopSetup,
     ModelError,
     closed_loop_rate,
     simulation_sweep,
     stiffness_sweep,
 )
-from flexexu.validation import StudyOutput, check, comparison, study  # noqa: E402
+from flexexu.validation import StudyOutput, check, comparison, study
 
 SRC = "source summary slide (SPEC §7)"
 WHY_PLACEMENT = ("the source gives neither the helix placement, the joint axes nor gravity's "
@@ -48,12 +48,12 @@ def three_r_arm(out_dir: Path) -> StudyOutput:
     folder = out_dir / "three_r_arm"
     runs = {}
     for name, kw in {
-        "case1_spec": dict(case=1),
-        "case1_rigid": dict(case=1, stage2_velocity="rigid"),
-        "case1_off": dict(case=1, stage2=False),
-        "case2_spec": dict(case=2),
-        "case2_rigid": dict(case=2, stage2_velocity="rigid"),
-        "case2_off": dict(case=2, stage2=False),
+        "case1_spec": {"case": 1},
+        "case1_rigid": {"case": 1, "stage2_velocity": "rigid"},
+        "case1_off": {"case": 1, "stage2": False},
+        "case2_spec": {"case": 2},
+        "case2_rigid": {"case": 2, "stage2_velocity": "rigid"},
+        "case2_off": {"case": 2, "stage2": False},
     }.items():
         r = model.run(**kw)
         runs[name] = (r, r.summary())
