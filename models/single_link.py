@@ -505,7 +505,7 @@ def stage2_analysis(params: SingleLinkParameters | None = None, law: str = "spec
                              output_matrix=np.eye(n))
         else:
             h = require_positive("integrator_step", integrator_step)
-            hold = int(round(period / h))
+            hold = round(period / h)
             if hold < 1 or abs(hold * h - period) > 1e-9 * period:
                 raise ValueError(f"period = {period!r} must be a multiple of integrator_step = "
                                  f"{integrator_step!r}")
@@ -699,7 +699,7 @@ def run(params: SingleLinkParameters | None = None, angle: float = 1.0, move_tim
     wall0 = time.perf_counter()
     p = params if params is not None else SingleLinkParameters()
     if not isinstance(p, SingleLinkParameters):
-        raise ValueError(f"params = {params!r} must be a SingleLinkParameters")
+        raise ValueError(f"params = {params!r} must be a SingleLinkParameters")  # noqa: TRY004 (project: ValueError)
     angle = require_finite("angle", angle)
     move_time = require_positive("move_time", move_time)
     end_time = require_positive("end_time", end_time)

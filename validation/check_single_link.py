@@ -17,11 +17,11 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from flexexu.cli import load_model  # noqa: E402
-from flexexu.validation import StudyOutput, check, comparison, study  # noqa: E402
+from flexexu.cli import load_model
+from flexexu.validation import StudyOutput, check, comparison, study
 
 SL = load_model("single-link")
 P0 = SL.SingleLinkParameters()
@@ -296,14 +296,14 @@ def residual(out_dir: Path) -> StudyOutput:
                 "(its weakly unstable mode 2 floors the fit) get 50 %"))
     # the same laws on the Lagrangian plant
     model = SL.controller_model(P0, 3)
-    from flexexu.control import full_state_law  # noqa: F401  (documentation: same signature)
     from flexexu.trajectory import RestToRest
 
     ref = RestToRest(0.0, 1.0, 0.5)
     for law in ("spec", "strain"):
         ctl = SL.make_controller(model, ref, True, law)
         measure = SL.lagrange_sensor(model, "tip")
-        res = lsim(model, 2.0, controller=lambda t, q, qd: ctl(measure(t, q, qd)),
+        res = lsim(model, 2.0, controller=lambda t, q, qd, ctl=ctl, measure=measure: ctl(
+                   measure(t, q, qd)),
                    control_period=1e-3, integrator="newmark", newmark_step=2.5e-4)
         v = _tip_lagrange(model, res.q)
         keep = res.t >= 1.5 - 1e-12
