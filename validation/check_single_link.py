@@ -286,14 +286,12 @@ def residual(out_dir: Path) -> StudyOutput:
             f"residual {s['residual_tip_vibration_m']:.3e} m; max joint error "
             f"{s['max_joint_error_deg']:.3g}°, final {s['final_joint_error_deg']:.2g}°, wall "
             f"{s['wall_time_s']:.2f} s"))
-        if name in ("off", "spec", "rigid", "strain", "reflected"):
-            out.checks.append(check(
-                f"{name}: measured decay rate vs the linearised mode 1 (ZOH 1 ms)",
-                s["measured_decay_rate_1_s"], s["predicted_mode1_decay_rate_1_s"],
-                0.5 if name in ("off", "reflected") else 0.1, "1/s",
-                "stage2_analysis on the Lagrangian model", "Exudyn adds generalized-α damping "
-                "(ρ∞ = 0.7) and the ANCF-vs-AMM mismatch; small rates (off) and the reflected law "
-                "(its weakly unstable mode 2 floors the fit) get 50 %"))
+        out.checks.append(check(
+            f"{name}: measured decay rate vs the linearised mode 1 (generalized-α, torque held 1 ms)",
+            s["measured_decay_rate_1_s"], s["predicted_mode1_decay_rate_1_s"], 0.1, "1/s",
+            "stage2_analysis: Lagrangian model (3 modes) under Exudyn's recurrence",
+            "10 %: ANCF-4 plant vs 3 assumed modes, the qf estimate, per-period peak sampling "
+            "(1 ms output: (ωΔt)²/8 = 0.25 %); measured ≤ 7 %"))
     # the same laws on the Lagrangian plant
     model = SL.controller_model(P0, 3)
     from flexexu.trajectory import RestToRest
