@@ -219,8 +219,9 @@ def stage2_stability(out_dir: Path) -> StudyOutput:
             f"stiffness-proportional damping βω²/2 = {free:.4g} 1/s exceeds the hub-held mode's; "
             "the law itself subtracts damping (β1γ1 < 0)"))
     # 4. ZOH period
-    # up to 2π/ω1 ≈ 44 ms: beyond, mode 1 aliases onto the hub loop and is not identified
-    periods = np.r_[np.arange(1.0, 20.0, 1.0), np.arange(20.0, 44.1, 0.5)] * 1e-3
+    # up to 1.5 × mode 1's Nyquist period (34 ms): beyond, mode 1 aliases near the hub loop
+    # and the higher modes, and its identification becomes erratic
+    periods = np.r_[np.arange(1.0, 20.0, 1.0), np.arange(20.0, 34.1, 0.5)] * 1e-3
     zs = [SL.stage2_analysis(P0, "spec", *SEED_GAINS, period=P) for P in periods]
     zo = [SL.stage2_analysis(P0, "off", period=P) for P in periods]
     decays = np.array([a.mode1_decay_rate for a in zs])
