@@ -184,6 +184,10 @@ class ClosedLoopSetup:
         Time step = control period h [s], > 0. 1e-3.
     gravity : float
         g [m/s²] along −z₀, >= 0. 9.81.
+    isotropic_hubs : bool
+        True (the project's reading of the source's one scalar per joint, as
+        :mod:`flexexu.arm3d` and :mod:`flexexu.lagrange` default to): hubs and housing have
+        the same inertia about every axis. False: about the joint axis only (transverse 0).
     """
 
     elements: int = 4
@@ -191,6 +195,7 @@ class ClosedLoopSetup:
     stator_fraction: float = 0.5
     step_size: float = 1.0e-3
     gravity: float = 9.81
+    isotropic_hubs: bool = True
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "elements", require_int_at_least("elements", self.elements, 1))
@@ -208,6 +213,14 @@ class ClosedLoopSetup:
         if g < 0.0:
             raise ValueError(f"gravity = {self.gravity!r} must be >= 0")
         object.__setattr__(self, "gravity", g)
+        if not isinstance(self.isotropic_hubs, bool):
+            raise ValueError(f"isotropic_hubs = {self.isotropic_hubs!r} must be True or False")  # noqa: TRY004
+
+    @property
+    def stator_inertia_tensor(self) -> tuple[float, float, float]:
+        """Principal inertias of the housing in link 2's tip frame (z = joint 3's axis)."""
+        js = self.stator_inertia
+        return (js, js, js) if self.isotropic_hubs else (0.0, 0.0, js)
 
     @property
     def source_joint3_inertia(self) -> float:
@@ -224,6 +237,7 @@ class ClosedLoopSetup:
         j = ThreeRArmParameters().joint_inertias
         return ThreeRArmParameters(
             joint_inertias=(j[0], j[1], j[2] * (1.0 - self.stator_fraction)),
+            hub_transverse_inertias=None if self.isotropic_hubs else (0.0, 0.0, 0.0),
             gravity=self.gravity, elements=self.elements)
 
     def solver(self) -> ArmSolverSettings:
@@ -260,9 +274,9 @@ class ClosedLoopSetup:
         ).scaled(error.mass_factor, error.stiffness_factor)
         spec = three_r_arm_spec(params, "amm", self.controller_modes, spatial=True)
         if self.stator_inertia > 0.0:
-            js = self.stator_inertia * error.mass_factor
+            js = tuple(v * error.mass_factor for v in self.stator_inertia_tensor)
             link2 = FlexibleLink(params.link_beam, "amm", self.controller_modes,
-                                 tip=RigidBody(0.0, (0.0, 0.0, 0.0), (js, js, js)))
+                                 tip=RigidBody(0.0, (0.0, 0.0, 0.0), js))
             spec = spec.with_link(1, link2)
         return build_model(spec, shapes_from)
 
@@ -302,8 +316,8 @@ def build_plant(setup: ClosedLoopSetup, joint_angles) -> Arm3DModel:
                         locked_joints=True)
     mbs = model.mbs
     if setup.stator_inertia > 0.0:
-        js = setup.stator_inertia
-        mbs.SetObjectParameter(model.handles.tip_frame.body, "inertia", [js, js, js, 0.0, 0.0, 0.0])
+        js = list(setup.stator_inertia_tensor)
+        mbs.SetObjectParameter(model.handles.tip_frame.body, "inertia", js + [0.0, 0.0, 0.0])
         mbs.Assemble()
     s = exu.SimulationSettings()
     s.solution.file.write = False

@@ -34,9 +34,13 @@ The SPEC's stage-II law with the measured tip velocity is unstable on this arm
 (linearised rightmost eigenvalue +15.7 ± 146i 1/s, Lagrangian model); with the rigid tip
 velocity Jr q̇r (``--stage2-velocity rigid``) it is stable but adds little damping. A run
 that diverges is reported as such (``diverged``, ``failure``) with its time series up to
-that point, not hidden. The largest residual is an 18 rad/s out-of-plane mode of link 2,
-which carries hub 3 and the joint-3 housing (isotropic hubs: 3.275 kg m² about the vertical
-at its tip) while joint 1 turns ±12°.
+that point, not hidden. The largest residual is link 2's out-of-plane bending (≈ 19 rad/s):
+with isotropic hubs, hub 3 and the joint-3 housing put 3.275 kg m² about the vertical at
+link 2's tip, which joint 1 (±12°, up to 89 rad/s²) must swing through that bending.
+With hubs that have inertia about their joint axes only (``--hubs axial``; that mode moves
+to 89 rad/s) the numbers come close to the source's: Case 1 0.26°, tip 0.90 cm at t = 1 s
+→ 0.14 cm at t = 2 s (Jr q̇r stage II; 1.5 cm without stage II); Case 2 2.7°, 8.2 cm →
+0.39°, 0.54 cm; the SPEC stage II still diverges (+17.5 1/s).
 """
 
 from __future__ import annotations
@@ -231,6 +235,7 @@ class ThreeRArmResult:
             "controller_model": f"Lagrangian AMM, {self.setup.controller_modes} modes per bending "
                                 "direction, q_f from measured tip deflection and slope",
             "stator_fraction": self.setup.stator_fraction,
+            "isotropic_hubs": self.setup.isotropic_hubs,
             "stator_inertia_kg_m2": self.setup.stator_inertia,
             "step_s": self.setup.step_size,
             "gains": {"Kp": STAGE1_GAINS[0], "Kv": STAGE1_GAINS[1], "KpX": list(STAGE2_GAINS[0]),
@@ -249,7 +254,8 @@ class ThreeRArmResult:
 def run(case: int | None = 1, elements: int = 4, stage2: bool = True, end_time: float = 2.0,
         stage2_velocity: str = "end_point", stator_fraction: float = 0.5, step: float = 1e-3,
         controller_modes: int = 2, error: ModelError | None = None, record_every: int = 5,
-        task: HelixTask | None = None, progress=None) -> ThreeRArmResult:
+        task: HelixTask | None = None, isotropic_hubs: bool = True,
+        progress=None) -> ThreeRArmResult:
     """Simulate the helix task with the two-stage controller on the Exudyn plant.
 
     Parameters
@@ -276,6 +282,9 @@ def run(case: int | None = 1, elements: int = 4, stage2: bool = True, end_time: 
         Record every k-th step (>= 1).
     task : HelixTask, optional
         Default :class:`flexexu.helix.HelixTask` (SPEC §7, placement documented there).
+    isotropic_hubs : bool
+        Hub (and housing) inertias about every axis (True, the project's reading) or about
+        the joint axes only (False); :class:`ClosedLoopSetup`.
     progress : file-like, optional
         Where to print progress lines (e.g. ``sys.stderr``).
 
@@ -300,7 +309,8 @@ def run(case: int | None = 1, elements: int = 4, stage2: bool = True, end_time: 
     if not float(end_time) > task.end_time:
         raise ValueError(f"end_time = {end_time!r} must exceed the move's end {task.end_time:g} s")
     setup = ClosedLoopSetup(elements=elements, controller_modes=controller_modes,
-                            stator_fraction=stator_fraction, step_size=step)
+                            stator_fraction=stator_fraction, step_size=step,
+                            isotropic_hubs=isotropic_hubs)
     ref = HelixJointReference(task)
     true = setup.controller_model()
     model_ctl = true if error.exact else setup.controller_model(error, shapes_from=true)
@@ -422,6 +432,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "source reading, see flexexu.robustness)")
     parser.add_argument("--controller-modes", type=int, default=2,
                         help="AMM modes per bending direction of the controller model (1 or 2)")
+    parser.add_argument("--hubs", default="isotropic",
+                        help="isotropic (hub inertia about every axis, default) | axial "
+                             "(about the joint axis only)")
     parser.add_argument("--analysis", action="store_true",
                         help="add the linear predictions (frequency matrix, closed-loop "
                              "eigenvalues) to the summary")
@@ -557,13 +570,16 @@ def cli(args: argparse.Namespace) -> int:
     if args.case not in CASES:
         raise ValueError(f"--case = {args.case!r} must be 1 or 2")
     stage2 = _on_off("--stage2", args.stage2)
+    if args.hubs not in ("isotropic", "axial"):
+        raise ValueError(f"--hubs = {args.hubs!r} must be 'isotropic' or 'axial'")
     m = singularity_margins()
     print(f"# 3R arm, case {args.case}, {args.elements} elements/link, helix: min |sin θ3| "
           f"{m.min_abs_sin_theta3:.3f}, min reach {m.min_horizontal_reach:.3f} m",
           file=sys.stderr, flush=True)
     result = run(case=args.case, elements=args.elements, stage2=stage2, end_time=args.end_time,
                  stage2_velocity=args.stage2_velocity, stator_fraction=args.stator_fraction,
-                 step=args.step, controller_modes=args.controller_modes, progress=sys.stderr)
+                 step=args.step, controller_modes=args.controller_modes,
+                 isotropic_hubs=args.hubs == "isotropic", progress=sys.stderr)
     summary = result.summary()
     if getattr(args, "analysis", False):
         summary["analysis"] = analysis(result)

@@ -82,13 +82,25 @@ def test_collocated_stage2_reduces_the_tip_error_and_the_vibration(runs):
     s2, s0 = two.summary(), off.summary()
     assert not two.diverged
     # source: ≈ 5 cm → ≈ 1 cm (×5). Measured 10.9 → 6.5 cm (×1.7): the reduction is real but
-    # smaller, since this law adds almost no damping to the 18 rad/s out-of-plane mode of
+    # smaller, since this law adds almost no damping to the 18.7 rad/s out-of-plane mode of
     # link 2 (hub 3 and the housing, 3.275 kg m² about the vertical at its tip, isotropic
     # hubs); without stage II 8.9 cm remain
     assert s2["tip_error_t2_m"] < 0.75 * s2["tip_error_t1_m"]
     assert s2["tip_error_t2_m"] < s0["tip_error_t2_m"]
     # residual vibration over the last 0.25 s (RMS tip deflection rate): 0.76 vs 1.29 m/s
     assert s2["residual_vibration_m_s"] < 0.7 * s0["residual_vibration_m_s"]
+
+
+def test_with_axial_hub_inertias_stage2_cuts_the_tip_error_several_times(runs):
+    # hubs (and housing) with inertia about their joint axes only: link 2's out-of-plane
+    # mode moves from 18.7 to 89 rad/s and the source's picture returns. Source: ≈ 5 → 1 cm
+    # (×5); measured 0.90 → 0.14 cm (×6.4) with Jr q̇r damping, 1.5 cm without stage II
+    two = runs(case=1, stage2_velocity="rigid", isotropic_hubs=False).summary()
+    off = runs(case=1, stage2=False, isotropic_hubs=False).summary()
+    assert two["max_joint_error_stage1_deg"] < 0.5  # measured 0.26°
+    assert two["tip_error_t2_m"] < two["tip_error_t1_m"] / 3.0
+    assert off["tip_error_t2_m"] > 5.0 * two["tip_error_t2_m"]
+    assert off["residual_vibration_m_s"] > 3.0 * two["residual_vibration_m_s"]
 
 
 def test_case2_errors_exceed_case1_and_stage2_reduces_them(runs):

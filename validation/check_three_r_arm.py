@@ -32,8 +32,9 @@ WHY_PLACEMENT = ("the source gives neither the helix placement, the joint axes n
                  "direction (here: vertical axis through (1.2, 0, 0.12) m, joint 1 vertical, "
                  "flexible links 2, 3 with 4 ANCF elements, AMM-2 controller model from the "
                  "measured tip deflection/slope, 1 kHz hold, joint-3 housing on link 2's tip); "
-                 "the dominant residual is an 18 rad/s out-of-plane mode of link 2 loaded by "
-                 "the isotropic hub/housing inertia (3.275 kg m² about the vertical at its tip)")
+                 "the dominant residual is the 18.7 rad/s out-of-plane mode of link 2 loaded "
+                 "by the isotropic hub/housing inertia (3.275 kg m² about the vertical at its "
+                 "tip)")
 
 
 def _value(v) -> float:
@@ -54,6 +55,8 @@ def three_r_arm(out_dir: Path) -> StudyOutput:
         "case2_spec": {"case": 2},
         "case2_rigid": {"case": 2, "stage2_velocity": "rigid"},
         "case2_off": {"case": 2, "stage2": False},
+        "case1_axial_rigid": {"case": 1, "stage2_velocity": "rigid", "isotropic_hubs": False},
+        "case2_axial_rigid": {"case": 2, "stage2_velocity": "rigid", "isotropic_hubs": False},
     }.items():
         r = model.run(**kw)
         runs[name] = (r, r.summary())
@@ -102,6 +105,23 @@ def three_r_arm(out_dir: Path) -> StudyOutput:
                    "two-stage (Jr q̇r)", _value(c1o["residual_vibration_m_s"]),
                    _value(c1r["residual_vibration_m_s"]), "m/s", "this study's two-stage run",
                    "stage II off leaves more vibration; the SPEC stage II diverges instead"),
+    ]
+    a1, a2 = s["case1_axial_rigid"], s["case2_axial_rigid"]
+    why_axial = ("hubs and housing with inertia about their joint axes only (--hubs axial): "
+                 "link 2's out-of-plane mode moves from 18.7 to 89 rad/s")
+    out.checks += [
+        comparison("axial hubs: Case 1 tip error at t = 1 s", a1["tip_error_t1_m"], 0.05, "m",
+                   SRC, why_axial),
+        comparison("axial hubs: Case 1 tip error at t = 2 s (Jr q̇r)", _value(a1["tip_error_t2_m"]),
+                   0.01, "m", SRC, why_axial),
+        comparison("axial hubs: Case 2 max joint error, stage I", a2["max_joint_error_stage1_deg"],
+                   20.0, "deg", SRC, why_axial),
+        comparison("axial hubs: Case 2 tip error at t = 1 s", a2["tip_error_t1_m"], 0.30, "m",
+                   SRC, why_axial),
+        comparison("axial hubs: Case 2 joint error at t = 2 s (Jr q̇r)",
+                   _value(a2["max_joint_error_t2_deg"]), 2.0, "deg", SRC, why_axial),
+        comparison("axial hubs: Case 2 tip error at t = 2 s (Jr q̇r)", _value(a2["tip_error_t2_m"]),
+                   0.03, "m", SRC, why_axial),
     ]
     r1 = runs["case1_off"][0]
     stage1 = r1.time <= 1.0
