@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 
@@ -29,6 +30,7 @@ SEED_GAINS = (100.0, 40.0)  # SPEC §7 stage-II KpX, KvX (x, y components)
 
 
 # ----------------------------------------------------------------------------- helpers
+@functools.lru_cache(maxsize=2)  # shared by the comparison and the estimation studies
 def _open_loop(params, angle=1.0, move_time=0.5, end_time=0.8, elements=4, step=2.5e-4):
     """Exudyn and Lagrangian (FEM same mesh, AMM 3 modes) runs under τ(t) = J_rigid θ̈_ref(t)."""
     from flexexu.lagrange import build_slewing_link
