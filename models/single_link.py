@@ -29,14 +29,23 @@ Stage-II laws (``--law``), all ``τX = Jrᵀ(qrd)(−KpX δX − KvX V) + Gr`` w
   (:class:`RootStrainRateController`), κ the curvature of the controller model at the
   clamp, from the estimated ``q̇f``.
 
-Why the variants: linearised on the Lagrangian model (:func:`stage2_analysis`), the SPEC law
-has a first bending mode with a positive real part for every gain pair and hub inertia
-tried (non-collocated tip-rate feedback: in every free-hub mode the tip moves against the
-hub, so ``Ẋ`` feedback is negative damping), see ``validation/check_single_link.py`` for the
-scans. ``rigid`` is stable but its damping is limited by the hub's small participation in
-the mode; ``reflected`` damps mode 1 strongly but gives mode 2 a small negative damping;
-``strain`` damps every mode (``θ_i κ_i(0) = −ω_i² J θ_i² / EI < 0`` in every free-hub
-mode, so the loop is collocated-like).
+Why the variants (numbers: ``validation/check_single_link.py``, tests/test_single_link.py):
+linearised on the Lagrangian model (:func:`stage2_analysis`), the SPEC law is unstable for
+every gain pair tried (KpX 1…1e4 N/m × KvX 0.01…1e3 N s/m), hub inertias 0.05…10 kg m² and
+payloads 0 and 0.1 kg; with the seed's gains (100, 40) the first bending mode grows at
++6.13 1/s (Exudyn run: +6.17 1/s). Reason: the tip is not collocated with the hub torque.
+To first order in KvX the mode's growth rate is ``−½ KvX β1 γ1`` with β1 the hub rotation
+and γ1 = Jrᵀ·(tip displacement) of the mass-normalised free-hub mode 1, and β1γ1 < 0 (the
+tip moves against the hub), so tip-rate feedback is negative damping (mode 2 has β2γ2 > 0).
+Structural damping only hides it (the law still subtracts damping), and a held torque helps
+only when its period exceeds mode 1's Nyquist period π/ω1 ≈ 22 ms (aliasing). ``rigid`` is
+stable but adds little (+0.35 1/s: the heavy hub hardly moves in the mode); ``reflected``
+damps mode 1 (+6.9 1/s) but makes mode 2 grow slowly (+0.33 1/s predicted; the Exudyn run
+over 10 s shows a 1036 rad/s oscillation growing ×1.39 per second, 1.1e-6 m at 10 s — a
+long run is not bounded); ``strain`` damps every mode
+(+12.8 1/s on mode 1 with k_s = 0.02 s): hub moment balance gives
+``θ_i EI κ_i(0) = −ω_i² J θ_i²`` in every free-hub mode, so root-strain-rate feedback acts
+like a collocated damper.
 
 Usage: ``flexexu run single-link --stage2 on --law spec --out results/sl``.
 """

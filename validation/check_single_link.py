@@ -329,6 +329,16 @@ def residual(out_dir: Path) -> StudyOutput:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     out.figures.append(path)
+    # the reflected law's slowly growing mode 2, on the Exudyn plant over 10 s
+    long = SL.run(law="reflected", end_time=10.0)
+    starts = np.arange(3.5, 9.0, 1.0)
+    amp = [np.max(np.abs(long.tip_deflection[(long.t >= a) & (long.t < a + 1.0)])) for a in starts]
+    growth = float(np.polyfit(starts + 0.5, np.log(amp), 1)[0])
+    out.checks.append(check(
+        "reflected: growth of the residual over 3.5–9 s vs the linearised spectral abscissa",
+        growth, long.analysis.spectral_abscissa, 0.1, "1/s",
+        "stage2_analysis (mode 2, 1043 rad/s in the model)",
+        "10 % as the decay rates; the growing oscillation is at 1036 rad/s (ANCF mode 2)"))
     # the aliasing window of the SPEC law, on the Exudyn plant
     for P in (0.02, 0.03):
         on = SL.run(law="spec", control_period=P, end_time=3.0).summary()
