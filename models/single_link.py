@@ -579,6 +579,8 @@ class SingleLinkResult:
     analysis : Stage2Analysis
         Linearised prediction for the law used after the move: the Lagrangian model under
         Exudyn's generalized-α recurrence with the torque held over the control period.
+    law_analyses : dict
+        The same prediction for every stage-II law and "off" (reported side by side).
     wall_time : float
         Wall-clock time of the whole run [s].
     """
@@ -595,7 +597,8 @@ class SingleLinkResult:
     torques: np.ndarray = field(repr=False)
     held_torque: np.ndarray = field(repr=False)
     analysis: Stage2Analysis
-    wall_time: float
+    law_analyses: dict = field(repr=False)
+    wall_time: float = 0.0
 
     @property
     def residual_tip_vibration(self) -> float:
@@ -656,6 +659,10 @@ class SingleLinkResult:
             "exudyn_steps": int(self.run.settings.get("steps", 0)),
             "settings": s,
             "analysis": self.analysis.as_dict(),
+            "stage2_laws_linearised": {
+                name: {"mode1_decay_rate_1_s": a.mode1_decay_rate,
+                       "spectral_abscissa_1_s": a.spectral_abscissa, "stable": a.stable}
+                for name, a in self.law_analyses.items()},
             "parameters": {"length_m": p.length, "rhoA_kg_m": p.rhoA, "EI_N_m2": p.EI,
                            "EA_N": p.EA, "hub_inertia_kg_m2": p.hub_inertia,
                            "payload_mass_kg": p.payload_mass,
@@ -736,9 +743,10 @@ def run(params: SingleLinkParameters | None = None, angle: float = 1.0, move_tim
     # over the controller period (exact ZOH if the period is not a multiple of h)
     period = step if control_period is None else control_period
     multiple = abs(round(period / step) * step - period) <= 1e-9 * period
-    analysis = stage2_analysis(p, law if stage2 else "off", kp_x, kv_x, strain_gain, modes,
-                               period, 0.0, kp, kv, angle, step if multiple else None,
-                               spectral_radius)
+    side = {name: stage2_analysis(p, name, kp_x, kv_x, strain_gain, modes, period, 0.0, kp, kv,
+                                  angle, step if multiple else None, spectral_radius)
+            for name in STAGE2_LAWS + ("off",)}
+    analysis = side[law if stage2 else "off"]
     settings = {"angle_rad": angle, "move_time_s": move_time, "end_time_s": round(float(t[-1]), 9),
                 "stage2": bool(stage2), "law": law, "elements": int(elements), "modes": int(modes),
                 "kp": kp, "kv": kv, "kp_x": kp_x, "kv_x": kv_x, "strain_gain_s": strain_gain,
@@ -749,7 +757,7 @@ def run(params: SingleLinkParameters | None = None, angle: float = 1.0, move_tim
         run=res, parameters=p, settings=settings, t=t, hub_angle=res.joint_angles[:, 0],
         hub_reference=np.asarray(ref.position(t), dtype=float), tip_deflection=defl.tip_deflection,
         qf_estimate=qf, torque_times=ts, torques=taus[:, 0] if taus.size else np.zeros(0),
-        held_torque=sampled.held_at(t)[:, 0], analysis=analysis,
+        held_torque=sampled.held_at(t)[:, 0], analysis=analysis, law_analyses=side,
         wall_time=time.perf_counter() - wall0)
 
 
@@ -858,6 +866,9 @@ def cli(args: argparse.Namespace) -> int:
     print(f"decay rate after the move: measured {s['measured_decay_rate_1_s']:+.3f} 1/s, "
           f"linearised mode 1 {a['mode1_decay_rate_1_s']:+.3f} 1/s "
           f"({'stable' if a['stable'] else 'UNSTABLE'} closed loop)")
+    side = ", ".join(f"{k} {v['mode1_decay_rate_1_s']:+.3g}{'' if v['stable'] else ' (unstable)'}"
+                     for k, v in s["stage2_laws_linearised"].items())
+    print(f"linearised mode-1 decay rate of each stage-II law [1/s]: {side}")
     print(f"joint error: max {s['max_joint_error_deg']:.4f} deg, final {s['final_joint_error_deg']:.2e} deg; "
           f"max |τ| {s['max_abs_torque_Nm']:.4g} N m; wall time {s['wall_time_s']:.2f} s")
     for path in written:
