@@ -170,6 +170,9 @@ def test_cli_writes_summary_csv_and_plots(tmp_path, capsys):
                 "wall_time_s"):
         assert math.isfinite(s[key])
     assert s["stage2"] == "on" and s["stage2_law"] == "strain" and s["analysis"]["stable"]
+    # the SPEC law is reported beside the variant in every summary
+    assert not s["stage2_laws_linearised"]["spec"]["stable"]
+    assert s["stage2_laws_linearised"]["spec"]["mode1_decay_rate_1_s"] < 0.0
     rows = np.loadtxt(out / "timeseries.csv", delimiter=",", skiprows=1)
     assert rows.shape[1] == 5 + 3 and rows[-1, 0] == pytest.approx(1.2, abs=1e-9)
     assert main(["run", "single-link", "--stage2", "maybe"]) == 2
