@@ -218,7 +218,9 @@ def _build_parser() -> _Parser:
     c.set_defaults(func=_cmd_calibrate)
 
     b = sub.add_parser("bench", help="benchmarks: simulated seconds per wall second, etc.")
-    b.add_argument("--json", action="store_true", help="print the results as JSON on stdout")
+    from flexexu import bench as _bench  # light: no Exudyn/numpy at import
+
+    _bench.add_arguments(b)
     b.set_defaults(func=_cmd_bench, bench_parser=b)
 
     v = sub.add_parser("validate", help="run the cross-check suite and write the report")
