@@ -37,13 +37,40 @@ controller and >= 4 elements per link runs at least twice as fast as real time; 
 of the model-based controller costs at most 200 µs. Each is reported as met / MISSED (wall-time
 median; the CPU-time verdict is given beside it).
 
-Where the time goes (measured while building this suite, 8 elements/link, EA = 1.25e7 N):
-Exudyn's Newton needs 5–7 iterations per step with the reused (modified-Newton) Jacobian,
-because the ANCF axial stiffness EA/l_e dominates the iteration matrix and rotates with the
-links, and Exudyn restarts the Lagrange multipliers at 0 each step; one residual costs ≈ 24 µs
-CPU (cable forces 45 %, constraints — four clamps, two revolute joints, two locks — 35 %), one
-Jacobian plus sparse LU ≈ 250 µs (≈ 10 residuals), which is renewed every 1–2 steps at the
-section's EA. Python (lock watch, post-processing) is < 10 %.
+Where the time goes (measured while building this suite on the 2-core machine)
+-----------------------------------------------------------------------------
+*Array, 8 elements/link* (nSys = 114 unknowns): Exudyn's Newton needs 5–7 iterations per step
+at relTol 1e-6 with the reused (modified-Newton) Jacobian: the ANCF axial stiffness EA/l_e
+dominates the iteration matrix and rotates with the links, so a reused Jacobian leaves an
+error that alternates between the stiff (axial) and soft directions (every other iteration
+contracts poorly), and Exudyn restarts the Lagrange multipliers at 0 each step. One residual
+costs ≈ 24 µs CPU (cable forces ≈ 11 µs, the four GenericJoint clamps ≈ 6 µs, other
+constraints and the multiplier terms the rest), one Jacobian ≈ 100 µs plus ≈ 150 µs of sparse
+LU (EigenSparse; EigenDense and EXUdense are no faster at this size), renewed every 2–5 steps
+at the section's EA. Python (the lock watch while a lock is armed, the post-processing of the
+recorded series) is 5–10 %. Levers, measured on the default chain (10 s, CPU): relTol 1e-6 →
+1e-3 −40 % (lock times ±0.01 ms at equal h), EA 1.25e7 → 1e6 N another −30 % (fewer Jacobians;
+bending frequencies unchanged to 5 digits, first axial mode 320 → 91 Hz), h 2e-3 → 5e-3 s −40 %
+(lock times +2…+6 ms), EA 1e5 N (axial mode 29 Hz) another −30 %. Not worth it: contractivity
+and iteration limits, Newmark/index-2, dense solvers (±3 %); reusing the sparse pattern (−3 %,
+adopted in :mod:`flexexu.simulate`). A default relTol of 1e-4 would save 30 % but breaks the
+runner's 1e-5 s event-time and 1e-6 rad rigid-trajectory convergence tests, so it stays an
+option.
+
+*Accuracy context*: the undamped default chain's lock times scatter by ≈ ±1 ms with the step
+(h = 1.25e-4 … 2e-3 s: joint 2 2.8968–2.8985 s, joint 1 2.9833–2.9849 s) because the release
+and the first lock excite undamped high modes whose numerical damping depends on h; the
+``tuned`` shifts (≈ 1 ms) lie inside that band, the ``fast`` ones (joint 2 +2…+4 ms, joint 1
++5…+6 ms) do not.
+
+*3R arm* (models/three_r_arm.py, h = 1e-3 s, 2000 steps for 2 s): Exudyn's own solve
+≈ 0.4 s per simulated second; the Python controller step ≈ 1 ms: the helix reference
+(inverse kinematics on every call, ≈ 0.45 ms), the model terms (≈ 0.35 ms), the plant state
+read-out and flexible-coordinate estimate (≈ 0.3 ms), torque loads and recording.
+
+*Controller evaluation* (AMM 2/direction, 11 coordinates): ``ChainModel.dynamics`` ≈ 230 µs
+(particle kinematics and screws ≈ 60 % of it), the Schur complement for α, β ≈ 50 µs, the
+adapter and numpy call overhead the rest.
 
 This module imports nothing heavy at import time: Exudyn, numpy and the models are loaded by
 :func:`run_benchmarks`.
@@ -52,6 +79,7 @@ This module imports nothing heavy at import time: Exudyn, numpy and the models a
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import math
 import os
@@ -526,9 +554,10 @@ def _bench_model_runs(opts, progress) -> list:
                 rows.append(BenchRow(
                     "slewing", "two-stage", "exudyn", simulated_time=end, wall=_median(walls),
                     cpu=_median(cpus), wall_runs=walls, cpu_runs=cpus,
-                    settings={k: s.get(k) for k in ("elements", "modes", "step_s",
-                                                     "control_period_s", "spectral_radius",
-                                                     "law", "stage2")},
+                    settings=dict({k: s.get(k) for k in ("elements", "modes", "step_s",
+                                                          "control_period_s", "spectral_radius",
+                                                          "law", "stage2")},
+                                  step=s.get("step_s")),
                     counters={k: st.get(k) for k in ("steps", "newton_iterations", "jacobians")},
                     note="models/single_link.py run(end_time) with its defaults"))
             except Exception as exc:  # noqa: BLE001 - a failing case is reported, the suite goes on
@@ -546,14 +575,11 @@ def _bench_model_runs(opts, progress) -> list:
                     lambda case=case, end=end: mod.run(case=case, end_time=end), opts["repeats"])
                 failure = getattr(res, "failure", None)
                 settings = {"case": case, "end_time": end}
+                # the run's defaults (this benchmark passes only case and end_time)
+                params = inspect.signature(mod.run).parameters
                 for name in ("elements", "step", "controller_modes", "stage2"):
-                    for holder in (res, getattr(res, "settings", None)):
-                        if isinstance(holder, dict) and name in holder:
-                            settings[name] = holder[name]
-                        elif holder is not None and hasattr(holder, name):
-                            settings[name] = getattr(holder, name)
-                settings.setdefault("elements", 4)
-                settings.setdefault("step", 1e-3)
+                    if name in params and params[name].default is not inspect.Parameter.empty:
+                        settings[name] = params[name].default
                 rows.append(BenchRow(
                     "arm", f"case-{case}", "exudyn", simulated_time=end, wall=_median(walls),
                     cpu=_median(cpus), wall_runs=walls, cpu_runs=cpus, settings=_jsonable(settings),
