@@ -41,7 +41,7 @@ the exact model and continuous control it tracks to 1e-9°, sampled at 1 kHz alr
 t ≈ 0.38 s (Case 1). A real motor has a housing on the other side: ``stator_fraction``
 puts that share of joint 3's 3.275 kg m² on link 2's tip (a rigid body at the tip frame,
 in the plant and in the controller model alike) and the rest on the rotor hub. With the
-default 0.5 (assumption: rotor and housing of equal inertia, both isotropic like the hubs)
+default 0.5 (assumption: rotor and housing of equal inertia, read like the hubs)
 α₃₃ = 0.82 kg m², independent of the discretisation, and stage I tracks on the plant.
 ``stator_fraction = 0`` is the source's reading as the plant builds it.
 
@@ -106,6 +106,7 @@ from flexexu.control import (
 )
 
 __all__ = [
+    "AXIAL_READING_TRANSVERSE_SHARE",
     "CASES",
     "STAGE1_GAINS",
     "STAGE2_GAINS",
@@ -123,6 +124,9 @@ __all__ = [
     "simulation_sweep",
     "stiffness_sweep",
 ]
+
+#: Transverse inertia of a hub read "about its joint axis", as a share of its axial inertia.
+AXIAL_READING_TRANSVERSE_SHARE = 0.01
 
 STAGE1_GAINS = (64.0, 32.0)
 """Stage I (Kp, Kv), diagonal with equal entries [1/s², 1/s] (SPEC §7)."""
@@ -185,9 +189,14 @@ class ClosedLoopSetup:
     gravity : float
         g [m/s²] along −z₀, >= 0. 9.81.
     isotropic_hubs : bool
-        True (the project's reading of the source's one scalar per joint, as
-        :mod:`flexexu.arm3d` and :mod:`flexexu.lagrange` default to): hubs and housing have
-        the same inertia about every axis. False: about the joint axis only (transverse 0).
+        How the source's one scalar per joint is read. False (default): hubs and housing act
+        about their joint axis — 3.275 kg m² on links of 0.33 kg is a geared motor's reflected
+        inertia, which acts about the joint axis alone — with a transverse inertia of
+        ``AXIAL_READING_TRANSVERSE_SHARE`` (1 %) of it: not 0, because rigid bodies with zero
+        principal inertias leave the plant's mass matrix singular in those rotations
+        (measured on the free arm over 0.5 s: energy drift 3e-3 with 0, 1.3e-4 with 0.02 %,
+        3e-6 with 1 %, 1e-6 isotropic). True: the same inertia about every axis, the
+        library default of :mod:`flexexu.arm3d` and :mod:`flexexu.lagrange`.
     """
 
     elements: int = 4
@@ -195,7 +204,7 @@ class ClosedLoopSetup:
     stator_fraction: float = 0.5
     step_size: float = 1.0e-3
     gravity: float = 9.81
-    isotropic_hubs: bool = True
+    isotropic_hubs: bool = False
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "elements", require_int_at_least("elements", self.elements, 1))
@@ -220,7 +229,8 @@ class ClosedLoopSetup:
     def stator_inertia_tensor(self) -> tuple[float, float, float]:
         """Principal inertias of the housing in link 2's tip frame (z = joint 3's axis)."""
         js = self.stator_inertia
-        return (js, js, js) if self.isotropic_hubs else (0.0, 0.0, js)
+        t = 1.0 if self.isotropic_hubs else AXIAL_READING_TRANSVERSE_SHARE
+        return (t * js, t * js, js)
 
     @property
     def source_joint3_inertia(self) -> float:
@@ -229,15 +239,17 @@ class ClosedLoopSetup:
 
     @property
     def stator_inertia(self) -> float:
-        """Rotary inertia of joint 3's housing on link 2's tip [kg m²] (isotropic)."""
+        """Rotary inertia of joint 3's housing on link 2's tip about joint 3's axis [kg m²]."""
         return self.stator_fraction * self.source_joint3_inertia
 
     def plant_parameters(self) -> ThreeRArmParameters:
         """The Exudyn plant's parameters (SPEC §7 with hub 3 = the rotor share)."""
         j = ThreeRArmParameters().joint_inertias
+        axial = (j[0], j[1], j[2] * (1.0 - self.stator_fraction))
+        share = AXIAL_READING_TRANSVERSE_SHARE
         return ThreeRArmParameters(
-            joint_inertias=(j[0], j[1], j[2] * (1.0 - self.stator_fraction)),
-            hub_transverse_inertias=None if self.isotropic_hubs else (0.0, 0.0, 0.0),
+            joint_inertias=axial,
+            hub_transverse_inertias=None if self.isotropic_hubs else tuple(share * x for x in axial),
             gravity=self.gravity, elements=self.elements)
 
     def solver(self) -> ArmSolverSettings:
@@ -612,7 +624,8 @@ def hold_growth(parameters: dict) -> GrowthResult:
     ----------
     parameters : dict
         ``stiffness_factor`` (required); optional ``mass_factor`` (1.0), ``duration`` [s]
-        (0.6), ``elements`` (2), ``stator_fraction`` (0.5), ``joint_angles`` (the helix
+        (0.6), ``elements`` (2), ``stator_fraction`` (0.5), ``isotropic_hubs`` (False),
+        ``joint_angles`` (the helix
         start), ``kick`` — an initial joint-3 torque pulse [N m] over the first 10 ms
         (2.0) that excites the flexible modes. ParameterVariation adds
         ``functionData``, which may hold any of these.
@@ -627,7 +640,8 @@ def hold_growth(parameters: dict) -> GrowthResult:
     mf = float(p.get("mass_factor", 1.0))
     duration = float(p.get("duration", 0.6))
     setup = ClosedLoopSetup(elements=int(p.get("elements", 2)),
-                            stator_fraction=float(p.get("stator_fraction", 0.5)))
+                            stator_fraction=float(p.get("stator_fraction", 0.5)),
+                            isotropic_hubs=bool(p.get("isotropic_hubs", False)))
     if "joint_angles" in p:
         pose = np.asarray(p["joint_angles"], dtype=float)
     else:

@@ -13,34 +13,43 @@ realised on the plant (controller model, measured q_f, zero-order hold, the join
 inertia) is documented in :mod:`flexexu.robustness`.
 
 Usage: ``flexexu run three-r-arm --case 1 --out results/3r_case1`` (``--stage2 off`` holds
-the final joints with the stage-I law instead; ``--stage2-velocity rigid`` damps with
-Jr q̇r instead of the measured Ẋ).
+the final joints with the stage-I law instead; ``--stage2-velocity end_point`` damps with
+the measured tip velocity Ẋ as SPEC §6 writes it, ``rigid`` — the default — with Jr q̇r).
 
-Measured (4 elements, h = 1 ms, wall time 3–6 s per run of 2 s; source beside):
+Two decisions the source leaves open, both measured:
 
-=====================================  ==========  ===========  ==============
-quantity                               Case 1      Case 2       source 1 / 2
-=====================================  ==========  ===========  ==============
-max joint error, stage I               2.25°       4.18°        "small" / ≈20°
-tip error at t = 1 s                   10.9 cm     15.3 cm      ≈5 / ≈30 cm
-tip error at t = 2 s, SPEC stage II    diverged    diverged     ≈1 / ≈3 cm
-  (stops at)                           1.48 s      1.44 s
-tip error at t = 2 s, Jr q̇r damping    6.5 cm      6.7 cm
-joint error at t = 2 s, Jr q̇r damping  4.3°        4.5°         — / ≈2°
-tip error at t = 2 s, stage II off     8.9 cm      diverged     (1.77 s)
-=====================================  ==========  ===========  ==============
+* **Hub inertias act about their joint axes** (default ``--hubs axial``): 3.275 kg m² on
+  links of 0.33 kg is a geared motor's reflected inertia, which acts about the joint axis
+  alone (transverse inertia 1 % of it, see :class:`flexexu.robustness.ClosedLoopSetup`). Read isotropically (``--hubs isotropic``), hub 3 and the joint-3 housing put
+  3.275 kg m² about the vertical at link 2's tip; joint 1 must then swing it through link
+  2's out-of-plane bending (≈ 19 rad/s), which dominates every error (Case 1: 2.25°, tip
+  10.9 cm at t = 1 s).
+* **Stage II damps with the rigid tip velocity Jr q̇r by default.** The SPEC's law with the
+  measured tip velocity is unstable on this arm (linearised rightmost eigenvalue +17.5 1/s,
+  Lagrangian model; on the plant both cases diverge within 0.5 s of the switch) — the seed's
+  own Lyapunov argument only gives V̇ < 0 under a state-dependent condition. The collocated
+  variant (same rigid Jacobian and gains, damping on Jr q̇r) is stable; it is available side
+  by side, and a run that diverges is reported as such (``diverged``, ``failure``).
 
-The SPEC's stage-II law with the measured tip velocity is unstable on this arm
-(linearised rightmost eigenvalue +15.7 ± 146i 1/s, Lagrangian model); with the rigid tip
-velocity Jr q̇r (``--stage2-velocity rigid``) it is stable but adds little damping. A run
-that diverges is reported as such (``diverged``, ``failure``) with its time series up to
-that point, not hidden. The largest residual is link 2's out-of-plane bending (≈ 19 rad/s):
-with isotropic hubs, hub 3 and the joint-3 housing put 3.275 kg m² about the vertical at
-link 2's tip, which joint 1 (±12°, up to 89 rad/s²) must swing through that bending.
-With hubs that have inertia about their joint axes only (``--hubs axial``; that mode moves
-to 89 rad/s) the numbers come close to the source's: Case 1 0.26°, tip 0.90 cm at t = 1 s
-→ 0.14 cm at t = 2 s (Jr q̇r stage II; 1.5 cm without stage II); Case 2 2.7°, 8.2 cm →
-0.39°, 0.54 cm; the SPEC stage II still diverges (+17.5 1/s).
+Measured (``flexexu run three-r-arm --case N [--stage2 ...] --json``; 4 elements, h = 1 ms,
+wall time 3–6 s per run of 2 s; source beside):
+
+=========================================  ==========  ===========  ==============
+quantity                                   Case 1      Case 2       source 1 / 2
+=========================================  ==========  ===========  ==============
+max joint error, stage I                   0.25°       2.66°        "small" / ≈20°
+tip error at t = 1 s                       0.89 cm     8.2 cm       ≈5 / ≈30 cm
+tip error at t = 2 s, stage II (Jr q̇r)     0.14 cm     0.54 cm      ≈1 / ≈3 cm
+joint error at t = 2 s, stage II (Jr q̇r)   0.10°       0.39°        — / ≈2°
+tip error at t = 2 s, stage II off         1.48 cm     69 cm        —
+tip error at t = 2 s, SPEC stage II (Ẋ)    diverged    diverged     ≈1 / ≈3 cm
+  (stopped at)                             1.49 s      1.38 s
+=========================================  ==========  ===========  ==============
+
+Stage II brings the tip error down 6× (Case 1) and 15× (Case 2), as in the source (≈5× and
+≈10×); our errors are smaller than the source's because the helix placement, joint axes and
+initial configuration (not given by the source) are ours, the plant starts in static
+equilibrium, and the joint-3 housing (:mod:`flexexu.robustness`) is an assumption.
 """
 
 from __future__ import annotations
@@ -252,9 +261,9 @@ class ThreeRArmResult:
 
 
 def run(case: int | None = 1, elements: int = 4, stage2: bool = True, end_time: float = 2.0,
-        stage2_velocity: str = "end_point", stator_fraction: float = 0.5, step: float = 1e-3,
+        stage2_velocity: str = "rigid", stator_fraction: float = 0.5, step: float = 1e-3,
         controller_modes: int = 2, error: ModelError | None = None, record_every: int = 5,
-        task: HelixTask | None = None, isotropic_hubs: bool = True,
+        task: HelixTask | None = None, isotropic_hubs: bool = False,
         progress=None) -> ThreeRArmResult:
     """Simulate the helix task with the two-stage controller on the Exudyn plant.
 
@@ -283,8 +292,8 @@ def run(case: int | None = 1, elements: int = 4, stage2: bool = True, end_time: 
     task : HelixTask, optional
         Default :class:`flexexu.helix.HelixTask` (SPEC §7, placement documented there).
     isotropic_hubs : bool
-        Hub (and housing) inertias about every axis (True, the project's reading) or about
-        the joint axes only (False); :class:`ClosedLoopSetup`.
+        Hub (and housing) inertias about every axis (True) or about the joint axes only
+        (False, the default reading); :class:`ClosedLoopSetup`.
     progress : file-like, optional
         Where to print progress lines (e.g. ``sys.stderr``).
 
@@ -423,8 +432,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--elements", type=int, default=4,
                         help="ANCF elements per flexible link of the plant (default 4)")
     parser.add_argument("--stage2", default="on", help="on | off (default on)")
-    parser.add_argument("--stage2-velocity", default="end_point",
-                        help="end_point (SPEC: measured tip velocity) | rigid (Jr q̇r)")
+    parser.add_argument("--stage2-velocity", default="rigid",
+                        help="rigid (damping on Jr q̇r, default: stable) | end_point (SPEC §6: "
+                             "measured tip velocity; unstable on this arm)")
     parser.add_argument("--end-time", type=float, default=2.0, help="simulated time [s] (default 2)")
     parser.add_argument("--step", type=float, default=1e-3, help="time step = control period [s]")
     parser.add_argument("--stator-fraction", type=float, default=0.5,
@@ -432,9 +442,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "source reading, see flexexu.robustness)")
     parser.add_argument("--controller-modes", type=int, default=2,
                         help="AMM modes per bending direction of the controller model (1 or 2)")
-    parser.add_argument("--hubs", default="isotropic",
-                        help="isotropic (hub inertia about every axis, default) | axial "
-                             "(about the joint axis only)")
+    parser.add_argument("--hubs", default="axial",
+                        help="axial (hub inertia about the joint axis only, default) | "
+                             "isotropic (the same about every axis)")
     parser.add_argument("--analysis", action="store_true",
                         help="add the linear predictions (frequency matrix, closed-loop "
                              "eigenvalues) to the summary")

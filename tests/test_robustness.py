@@ -97,8 +97,9 @@ def test_prediction_sign_agrees_with_simulated_growth_on_the_plant():
     # model over/under-estimates the stiffness; kick joint 3 (2 N m for 10 ms); growth rate
     # of the tip-deflection envelope over 0.8 s. ParameterVariation, 2 processes.
     factors = [0.8, 1.0, 1.3, 2.0]
-    results = simulation_sweep(factors, processes=2, duration=0.8)
-    setup = ClosedLoopSetup()
+    # (numbers measured with isotropic hubs; the sweep runs that reading explicitly)
+    results = simulation_sweep(factors, processes=2, duration=0.8, isotropic_hubs=True)
+    setup = ClosedLoopSetup(isotropic_hubs=True)
     sweep = stiffness_sweep(setup, factors, POSE)
     rate = {r.stiffness_factor: r.growth_rate for r in results}
     assert not any(r.diverged for r in results)

@@ -31,10 +31,8 @@ SRC = "source summary slide (SPEC §7)"
 WHY_PLACEMENT = ("the source gives neither the helix placement, the joint axes nor gravity's "
                  "direction (here: vertical axis through (1.2, 0, 0.12) m, joint 1 vertical, "
                  "flexible links 2, 3 with 4 ANCF elements, AMM-2 controller model from the "
-                 "measured tip deflection/slope, 1 kHz hold, joint-3 housing on link 2's tip); "
-                 "the dominant residual is the 18.7 rad/s out-of-plane mode of link 2 loaded "
-                 "by the isotropic hub/housing inertia (3.275 kg m² about the vertical at its "
-                 "tip)")
+                 "measured tip deflection/slope, 1 kHz hold, joint-3 housing on link 2's tip, hub "
+                 "inertias about the joint axes, start in static equilibrium)")
 
 
 def _value(v) -> float:
@@ -49,14 +47,15 @@ def three_r_arm(out_dir: Path) -> StudyOutput:
     folder = out_dir / "three_r_arm"
     runs = {}
     for name, kw in {
-        "case1_spec": {"case": 1},
+        # defaults: hubs about their joint axes, stage II damping on Jr q̇r
+        "case1_spec": {"case": 1, "stage2_velocity": "end_point"},
         "case1_rigid": {"case": 1, "stage2_velocity": "rigid"},
         "case1_off": {"case": 1, "stage2": False},
-        "case2_spec": {"case": 2},
+        "case2_spec": {"case": 2, "stage2_velocity": "end_point"},
         "case2_rigid": {"case": 2, "stage2_velocity": "rigid"},
         "case2_off": {"case": 2, "stage2": False},
-        "case1_axial_rigid": {"case": 1, "stage2_velocity": "rigid", "isotropic_hubs": False},
-        "case2_axial_rigid": {"case": 2, "stage2_velocity": "rigid", "isotropic_hubs": False},
+        "case1_iso_rigid": {"case": 1, "stage2_velocity": "rigid", "isotropic_hubs": True},
+        "case2_iso_rigid": {"case": 2, "stage2_velocity": "rigid", "isotropic_hubs": True},
     }.items():
         r = model.run(**kw)
         runs[name] = (r, r.summary())
@@ -78,13 +77,12 @@ def three_r_arm(out_dir: Path) -> StudyOutput:
         comparison("Case 1 tip error at t = 1 s", c1["tip_error_t1_m"], 0.05, "m", SRC,
                    WHY_PLACEMENT),
         comparison("Case 1 tip error at t = 2 s, stage II with Jr q̇r damping", c1r["tip_error_t2_m"],
-                   0.01, "m", SRC, "the collocated variant adds almost no damping "
-                   "(rightmost eigenvalue −7e-4 1/s); stage II off leaves "
-                   f"{c1o['tip_error_t2_m']:.3f} m"),
+                   0.01, "m", SRC, "collocated stage II (rigid Jacobian, damping on Jr q̇r); "
+                   f"stage II off leaves {c1o['tip_error_t2_m']:.3f} m"),
         comparison("Case 1 tip error at t = 2 s, stage II as in SPEC (measured Ẋ)",
                    _value(c1["tip_error_t2_m"]), 0.01, "m", SRC,
                    f"diverged at t = {c1['simulated_to_s']:.2f} s: the law is unstable on this "
-                   "arm (non-collocated tip-velocity feedback; linearised +15.7 1/s)"),
+                   "arm (non-collocated tip-velocity feedback; linearised +17.5 1/s)"),
         comparison("Case 2 max joint error, stage I", c2["max_joint_error_stage1_deg"], 20.0,
                    "deg", SRC, "Case 1: " f"{c1['max_joint_error_stage1_deg']:.2f}°; the "
                    "joint-3 housing makes joint 3 stiff in the law (α33 = 0.82 kg m²); the "
@@ -97,8 +95,9 @@ def three_r_arm(out_dir: Path) -> StudyOutput:
                    "stage II moves the joints off q_rd to bring the sagging tip to the helix end"),
         comparison("Case 2 tip error at t = 2 s, stage II with Jr q̇r damping",
                    _value(c2r["tip_error_t2_m"]), 0.03, "m", SRC,
-                   "without stage II Case 2 diverges (t = "
-                   f"{c2o['simulated_to_s']:.2f} s): its stage-I law is unstable, +2.5 1/s"),
+                   "without stage II Case 2 keeps "
+                   f"{_value(c2o['tip_error_t2_m']):.3f} m at t = 2 s: its stage-I law "
+                   "(over-estimated frequencies) does not damp the links"),
         comparison("Case 2 tip error at t = 2 s, stage II as in SPEC", _value(c2["tip_error_t2_m"]),
                    0.03, "m", SRC, f"diverged at t = {c2['simulated_to_s']:.2f} s"),
         comparison("Residual vibration (RMS tip deflection rate, last 0.25 s), stage II off vs "
@@ -106,21 +105,22 @@ def three_r_arm(out_dir: Path) -> StudyOutput:
                    _value(c1r["residual_vibration_m_s"]), "m/s", "this study's two-stage run",
                    "stage II off leaves more vibration; the SPEC stage II diverges instead"),
     ]
-    a1, a2 = s["case1_axial_rigid"], s["case2_axial_rigid"]
-    why_axial = ("hubs and housing with inertia about their joint axes only (--hubs axial): "
-                 "link 2's out-of-plane mode moves from 18.7 to 89 rad/s")
+    a1, a2 = s["case1_iso_rigid"], s["case2_iso_rigid"]
+    why_axial = ("hubs and housing read isotropically (--hubs isotropic): 3.275 kg m² about "
+                 "the vertical at link 2's tip brings link 2's out-of-plane mode down from 89 "
+                 "to 18.7 rad/s, and it dominates the errors")
     out.checks += [
-        comparison("axial hubs: Case 1 tip error at t = 1 s", a1["tip_error_t1_m"], 0.05, "m",
+        comparison("isotropic hubs: Case 1 tip error at t = 1 s", a1["tip_error_t1_m"], 0.05, "m",
                    SRC, why_axial),
-        comparison("axial hubs: Case 1 tip error at t = 2 s (Jr q̇r)", _value(a1["tip_error_t2_m"]),
+        comparison("isotropic hubs: Case 1 tip error at t = 2 s (Jr q̇r)", _value(a1["tip_error_t2_m"]),
                    0.01, "m", SRC, why_axial),
-        comparison("axial hubs: Case 2 max joint error, stage I", a2["max_joint_error_stage1_deg"],
+        comparison("isotropic hubs: Case 2 max joint error, stage I", a2["max_joint_error_stage1_deg"],
                    20.0, "deg", SRC, why_axial),
-        comparison("axial hubs: Case 2 tip error at t = 1 s", a2["tip_error_t1_m"], 0.30, "m",
+        comparison("isotropic hubs: Case 2 tip error at t = 1 s", a2["tip_error_t1_m"], 0.30, "m",
                    SRC, why_axial),
-        comparison("axial hubs: Case 2 joint error at t = 2 s (Jr q̇r)",
+        comparison("isotropic hubs: Case 2 joint error at t = 2 s (Jr q̇r)",
                    _value(a2["max_joint_error_t2_deg"]), 2.0, "deg", SRC, why_axial),
-        comparison("axial hubs: Case 2 tip error at t = 2 s (Jr q̇r)", _value(a2["tip_error_t2_m"]),
+        comparison("isotropic hubs: Case 2 tip error at t = 2 s (Jr q̇r)", _value(a2["tip_error_t2_m"]),
                    0.03, "m", SRC, why_axial),
     ]
     r1 = runs["case1_off"][0]
@@ -133,12 +133,15 @@ def three_r_arm(out_dir: Path) -> StudyOutput:
 
     # ---- robustness: frequency matrix, full closed loop, Exudyn growth
     pose = HelixJointReference(HelixTask()).start
-    setup = ClosedLoopSetup()
+    # the robustness sweep is made with isotropic hubs (rightmost mode in-plane, excited by
+    # the joint-3 kick); with the default axial reading the rightmost mode is out of plane
+    # and the in-plane kick does not excite it
+    setup = ClosedLoopSetup(isotropic_hubs=True)
     factors = [0.8, 1.0, 1.3, 2.0]
     dense = np.linspace(0.5, 2.2, 18)
     sweep = stiffness_sweep(setup, dense, pose)
     at = stiffness_sweep(setup, factors, pose)
-    sims = simulation_sweep(factors, processes=2, duration=0.8)
+    sims = simulation_sweep(factors, processes=2, duration=0.8, isotropic_hubs=True)
     full = [closed_loop_rate(setup, ModelError(1.0, f), pose).real for f in dense]
     out.checks.append(check("frequency-matrix threshold = 1 + 1/μmax(𝓜)", sweep.threshold,
                             1.0 + 1.0 / sweep.coupling_max_eigenvalue, 1e-6, "-",
