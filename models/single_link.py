@@ -25,7 +25,7 @@ Stage-II laws (``--law``), all ``τX = Jrᵀ(qrd)(−KpX δX − KvX V) + Gr`` w
   ``velocity="rigid"``).
 * ``reflected`` — X and Ẋ replaced by the tip reflected about the rigid link line,
   ``X_ref = 2 X_r − X`` (the elastic tip deflection enters with the opposite sign).
-* ``strain`` — ``rigid`` plus root-strain-rate feedback ``+ k_s EI κ̇(0)``
+* ``strain`` (the default) — ``rigid`` plus root-strain-rate feedback ``+ k_s EI κ̇(0)``
   (:class:`RootStrainRateController`), κ the curvature of the controller model at the
   clamp, from the estimated ``q̇f``.
 
@@ -671,7 +671,7 @@ class SingleLinkResult:
 
 
 def run(params: SingleLinkParameters | None = None, angle: float = 1.0, move_time: float = 0.5,
-        end_time: float = 2.0, stage2: bool = True, law: str = "spec", elements: int = 4,
+        end_time: float = 2.0, stage2: bool = True, law: str = "strain", elements: int = 4,
         modes: int = 3, kp: float = 64.0, kv: float = 32.0, kp_x: float = 100.0,
         kv_x: float = 40.0, strain_gain: float = 0.02, control_period: float | None = 1e-3,
         step: float = 2.5e-4, spectral_radius: float = 0.7,
@@ -773,8 +773,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``flexexu run single-link``."""
     d = SingleLinkParameters()
     parser.add_argument("--stage2", default="on", help="on | off (default on)")
-    parser.add_argument("--law", default="spec",
-                        help="stage-II law: " + " | ".join(STAGE2_LAWS) + " (default spec, the SPEC law)")
+    parser.add_argument("--law", default="strain",
+                        help="stage-II law: " + " | ".join(STAGE2_LAWS) + " (default strain: the "
+                             "rigid-Jacobian end-point law with collocated damping plus root-"
+                             "strain-rate feedback; spec, the SPEC law as written, destabilises)")
     parser.add_argument("--angle", type=float, default=1.0, help="hub rotation [rad] (default 1)")
     parser.add_argument("--move-time", type=float, default=0.5, help="move duration [s] (default 0.5)")
     parser.add_argument("--end-time", type=float, default=2.0, help="simulated time [s] (default 2)")
