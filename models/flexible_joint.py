@@ -16,6 +16,7 @@ Usage: ``flexexu run flexible-joint --gravity on --target 1.0 --out results/fj``
 from __future__ import annotations
 
 import argparse
+import sys
 import csv
 import json
 import math
@@ -285,9 +286,7 @@ def cli(args: argparse.Namespace) -> int:
     return 0
 
 
-if __name__ == "__main__":
-    p = argparse.ArgumentParser(description=(__doc__ or "").strip().split("\n")[0])
-    p.add_argument("--out", type=Path)
-    p.add_argument("--json", action="store_true")
-    add_arguments(p)
-    raise SystemExit(cli(p.parse_args()))
+if __name__ == "__main__":  # same options and error handling as `flexexu run flexible-joint`
+    from flexexu.cli import main
+
+    raise SystemExit(main(["run", "flexible-joint", *sys.argv[1:]]))

@@ -53,6 +53,7 @@ Usage: ``flexexu run single-link --stage2 on --law spec --out results/sl``.
 from __future__ import annotations
 
 import argparse
+import sys
 import csv
 import json
 import math
@@ -878,9 +879,7 @@ def cli(args: argparse.Namespace) -> int:
     return 0
 
 
-if __name__ == "__main__":
-    p = argparse.ArgumentParser(description=(__doc__ or "").strip().split("\n")[0])
-    p.add_argument("--out", type=Path)
-    p.add_argument("--json", action="store_true")
-    add_arguments(p)
-    raise SystemExit(cli(p.parse_args()))
+if __name__ == "__main__":  # same options and error handling as `flexexu run single-link`
+    from flexexu.cli import main
+
+    raise SystemExit(main(["run", "single-link", *sys.argv[1:]]))

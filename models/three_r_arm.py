@@ -618,9 +618,7 @@ def cli(args: argparse.Namespace) -> int:
     return 0
 
 
-if __name__ == "__main__":
-    p = argparse.ArgumentParser(description=(__doc__ or "").strip().split("\n")[0])
-    p.add_argument("--out", type=Path)
-    p.add_argument("--json", action="store_true")
-    add_arguments(p)
-    raise SystemExit(cli(p.parse_args()))
+if __name__ == "__main__":  # same options and error handling as `flexexu run three-r-arm`
+    from flexexu.cli import main
+
+    raise SystemExit(main(["run", "three-r-arm", *sys.argv[1:]]))
