@@ -10,6 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from flexexu.amm import ClampedMassModes  # noqa: E402
 from flexexu.beam import BeamProperties, TipBody  # noqa: E402
 from flexexu.modal import link_modes  # noqa: E402
 from flexexu.validation import StudyOutput, check, study  # noqa: E402
@@ -101,6 +102,48 @@ def convergence(out_dir: Path) -> StudyOutput:
     ax.legend(fontsize=8)
     ax.set_title("Clamped–free link: frequency convergence (slope 4 expected)")
     path = out_dir / "convergence.png"
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    out.figures.append(path)
+    return out
+
+
+@study("mode_shapes", "Mode shapes: AMM (exact) vs Exudyn ANCF nodal shapes, tip mass M = 1",
+       quick=True)
+def mode_shapes(out_dir: Path) -> StudyOutput:
+    out = StudyOutput()
+    tip = _tip(1.0, 0.0, 0.0)
+    count, elements = 4, 16
+    amm = ClampedMassModes(TABLE1_BEAM, tip, count)
+    ancf = link_modes(TABLE1_BEAM, tip, "ancf", count=count, elements=elements)
+    s = np.asarray(ancf.shape_positions)
+    exact = amm.phi(s)
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fine = np.linspace(0.0, TABLE1_BEAM.length, 201)
+    exact_fine = amm.phi(fine)
+    for k in range(count):
+        w_exact, w_ancf = exact[:, k], np.asarray(ancf.mode_shapes)[:, k]
+        scale = np.max(np.abs(w_exact))
+        # same sign and scale: project the ANCF shape on the exact one
+        w_ancf = w_ancf * (w_exact @ w_ancf) / (w_ancf @ w_ancf)
+        err = np.max(np.abs(w_ancf - w_exact)) / scale
+        # Hermite interpolation error of mode k's shape at the nodes, (β_k h)^4/384 bound
+        bound = (amm.beta[k] / elements) ** 4 / 384.0
+        out.checks.append(check(f"mode {k + 1} shape, max nodal difference / max |φ|", err, 0.0,
+                                bound, "-", "exact clamped–mass shape (AMM)",
+                                "cubic interpolation error bound (βh)⁴/384", relative=False))
+        ax.plot(fine, exact_fine[:, k] / scale, "-", color=f"C{k}", lw=1,
+                label=f"AMM mode {k + 1} ({amm.omega_rad_s[k]:.1f} rad/s)")
+        ax.plot(s, w_ancf / scale, "o", color=f"C{k}", ms=3,
+                label=f"ANCF nodes ({ancf.omega_rad_s[k]:.1f} rad/s)")
+    ax.axhline(0.0, color="k", lw=0.5)
+    ax.set_xlabel("s [m]")
+    ax.set_ylabel("mode shape (max-normalised)")
+    ax.legend(fontsize=7, ncol=2)
+    ax.grid(alpha=0.3)
+    ax.set_title(f"Clamped link with tip mass M = 1: AMM vs Exudyn ANCF ({elements} elements)")
+    path = out_dir / "mode_shapes.png"
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
