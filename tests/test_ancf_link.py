@@ -194,9 +194,7 @@ def test_same_as_hermite_fem(elements, M, J, D):
     # ANCFCable2D linearised about the straight beam = Hermite cubic FEM with the same mesh
     # (same cubic interpolation, consistent mass; EXUDYN_NOTES). All 2n modes to 1e-6 relative
     # (brief); what remains is round-off of two different dense eigen-solves (measured <= 3e-10).
-    fem = pytest.importorskip(
-        "flexexu.fem", reason="flexexu.fem (Hermite FEM reference) not available"
-    )
+    import flexexu.fem as fem
     tip = _tip_from_dimensionless(SEED_BEAM, M, J, D)
     ref = fem.fem_link_modes(SEED_BEAM, tip, elements=elements, count=2 * elements)
     r = ancf_link_modes(SEED_BEAM, tip, elements, 2 * elements)
@@ -246,9 +244,7 @@ def test_stiff_hub_spring_tends_to_clamped():
 def test_hub_against_fem_hub_base(inertia, stiffness):
     # flexexu.fem HubBase: w(0) = 0, slope = hub angle, hub inertia and spring on it — the
     # same model in Hermite FEM; same mesh → 1e-6 relative (round-off; measured <= 9e-10).
-    fem = pytest.importorskip(
-        "flexexu.fem", reason="flexexu.fem (Hermite FEM reference) not available"
-    )
+    import flexexu.fem as fem
     n = 6
     tip = _tip_from_dimensionless(SEED_BEAM, 0.5, 0.02, 0.1)
     chain = fem.BeamChainFEM(

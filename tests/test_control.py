@@ -129,7 +129,7 @@ def test_alpha_beta_are_schur_complement_and_reduced_forces():
 
 
 # ----------------------------------------------------------------------------- Lagrangian model
-lagrange = pytest.importorskip("flexexu.lagrange")
+import flexexu.lagrange as lagrange  # noqa: E402
 
 
 def _one_flexible_link(gravity=(0.0, -9.81, 0.0), count=2):
@@ -179,7 +179,7 @@ def test_computed_torque_on_lagrangian_model_gives_error_dynamics():
 
 
 def test_the_same_law_runs_on_the_lagrangian_simulator():
-    sim = pytest.importorskip("flexexu.lagrange.simulator")
+    import flexexu.lagrange.simulator as sim
     from flexexu.control import full_state_law
 
     model = _one_flexible_link()

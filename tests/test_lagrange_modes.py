@@ -227,7 +227,7 @@ def test_three_r_arm_locked_modes_match_the_exudyn_plant():
     # model's links are axially rigid): the deviation falls as 1/EA — measured 3.8e-3 on
     # mode 7 at EA = 1e7 N and 3.8e-5 at 1e9 N. Tolerance 1e-4 at EA = 1e9 on the first 8
     # modes, and a ratio of 100 ± 10 between the two EA on the most axial-coupled mode.
-    arm3d = pytest.importorskip("flexexu.arm3d")
+    import flexexu.arm3d as arm3d
     q = [0.0, 0.25 * math.pi, -0.5 * math.pi]
     lg = mechanism_modes(build_three_r_arm(discretisation="fem", count=4, spatial=True), q=q, joints="locked", count=8)
     devs = []
