@@ -7,11 +7,15 @@ Two independent paths give the natural frequencies at a configuration q:
 * ``ancf`` — Exudyn's linearisation of the ANCF plant at q (constraints projected out, axial
   modes removed).
 
-3R arm hub inertias (SPEC §7 gives one number per joint, "about the joint axis"): hub j turns with
-link j; its inertia 0.4 / 3.275 / 3.275 kg m² acts about joint axis j (joint 1 vertical, joints 2
-and 3 horizontal and parallel), and — read isotropically, as both the plant and the Lagrangian
-model do by default — the same value about the two axes normal to it, so hub 3 also loads link 2's
-tip slopes in both bending planes.
+3R arm hub inertias (SPEC §7 gives one number per joint): hub j turns with link j; its inertia
+0.4 / 3.275 / 3.275 kg m² acts about joint axis j (joint 1 vertical, joints 2 and 3 horizontal and
+parallel). Here — the library arm of :class:`flexexu.lagrange.arms.ThreeRArmParams` and
+:class:`flexexu.arm3d.ThreeRArmParameters` — it is read isotropically (the same value about the
+two axes normal to the joint axis), so hub 3 also loads link 2's tip slopes in both bending planes.
+A parameter file can set ``hub_transverse_inertias`` (e.g. ``[0.004, 0.0328, 0.0328]``, the 1 %
+reading that ``flexexu run three-r-arm`` uses, see :mod:`flexexu.robustness`). The controlled arm
+of ``flexexu run three-r-arm`` also puts half of joint 3's inertia on a motor housing at link 2's
+tip; this mechanism does not.
 """
 
 from __future__ import annotations
