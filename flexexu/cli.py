@@ -181,7 +181,8 @@ def _build_parser() -> _Parser:
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
     sub.required = True
 
-    m = sub.add_parser("modes", help="natural frequencies of a clamped link with a tip body")
+    m = sub.add_parser("modes", help="natural frequencies of a link with a tip body, or of a "
+                       "whole mechanism (--model)")
     m.add_argument("--length", type=float, help="link length l [m] (> 0)")
     m.add_argument("--rhoA", type=float, help="mass per length ρA [kg/m] (> 0)")
     m.add_argument("--EI", type=float, help="bending stiffness EI [N m²] (> 0)")
@@ -206,13 +207,12 @@ def _build_parser() -> _Parser:
     m.add_argument("--plot", type=Path, help="write a PNG of frequencies and mode shapes")
     m.set_defaults(func=_cmd_modes)
 
-    r = sub.add_parser("run", help="run a worked model: " + ", ".join(MODELS), add_help=False)
+    r = sub.add_parser("run", help="run a worked model: " + ", ".join(MODELS))
     r.add_argument("model", help="one of: " + ", ".join(MODELS))
     r.add_argument("rest", nargs=argparse.REMAINDER, help="model options (flexexu run MODEL -h)")
     r.set_defaults(func=_cmd_run)
 
-    c = sub.add_parser("calibrate", help="fit a model's unknown parameters to targets",
-                       add_help=False)
+    c = sub.add_parser("calibrate", help="fit a model's unknown parameters to targets")
     c.add_argument("model", help="one of: " + ", ".join(MODELS))
     c.add_argument("rest", nargs=argparse.REMAINDER, help="calibration options")
     c.set_defaults(func=_cmd_calibrate)
