@@ -70,6 +70,8 @@ def _cmd_modes(args: argparse.Namespace) -> int:
             "ancf": "Exudyn ANCFCable2D"}[args.method]
     extra = f", {result.elements} elements" if result.elements else ""
     print(f"# {desc}{extra}; tip: Mp={tip.mass} kg, Jp={tip.inertia} kg m², MDp={tip.first_moment} kg m")
+    if len(rows) < args.count:
+        print(f"# only {len(rows)} modes exist with {result.elements} elements (--count {args.count})")
     _print_table(headers, rows)
     if args.plot:
         print(f"# plot written to {args.plot}")
@@ -240,6 +242,10 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args) or 0)
     except ValueError as exc:  # UsageError is a ValueError: bad input
         print(f"flexexu: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # a path given on the command line cannot be read or written
+        where = f" {exc.filename}" if exc.filename else ""
+        print(f"flexexu: error: cannot access{where}: {exc.strerror or exc}", file=sys.stderr)
         return 2
     except RuntimeError as exc:
         print(f"flexexu: failed: {exc}", file=sys.stderr)

@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from flexexu._checks import require_finite
 from flexexu.modal import ModalResult
 
 __all__ = ["MECHANISMS", "MECHANISM_METHODS", "mechanism_frequencies", "read_params_file"]
@@ -43,6 +44,8 @@ def read_params_file(path: str | Path) -> dict:
         raise ValueError(f"params = {str(path)!r}: file not found") from None
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"params = {str(path)!r}: not valid TOML ({exc})") from None
+    except OSError as exc:  # a folder, no permission, ...
+        raise ValueError(f"params = {str(path)!r}: cannot be read ({exc.strerror})") from None
 
 
 def _three_r_arm(method, q, joints, count, n, params):
@@ -110,6 +113,8 @@ def mechanism_frequencies(name: str, method: str, q=None, joints: str = "locked"
                          f"{', '.join(MECHANISM_METHODS)}")
     if joints not in ("locked", "free"):
         raise ValueError(f"joints = {joints!r}; allowed: locked, free")
+    if q is not None:
+        q = [require_finite(f"q[{i}] (joint angle [rad])", v) for i, v in enumerate(q)]
     if name == "three-r-arm":
         return _three_r_arm(method, q, joints, count, n, params)
     return _solar_panel(method, q, joints, count, n, params)
@@ -118,7 +123,8 @@ def mechanism_frequencies(name: str, method: str, q=None, joints: str = "locked"
 def _solar_panel(method, q, joints, count, n, params):
     from flexexu.solar_panel import load_parameters, locked_configuration, parameters_from_dict
 
-    p = parameters_from_dict(params) if params else load_parameters()
+    # a file sets any subset of the keys over the defaults, as in `flexexu run solar-panel`
+    p = parameters_from_dict(params, base=load_parameters()) if params else load_parameters()
     if q is None:  # the deployed configuration: both lock angles
         q = (p.joint1.lock_angle, p.joint2.lock_angle)
     if len(q) != 2:

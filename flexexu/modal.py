@@ -97,6 +97,13 @@ def link_modes(
     if method not in METHODS:
         raise ValueError(f"method = {method!r} is unknown; allowed: {', '.join(METHODS)}")
     elements = require_int_at_least("elements", elements, 1)
+    # the ω scale √(EI/(ρA l⁴)) must exist in double precision (no silent inf / 0)
+    l2 = beam.length * beam.length
+    scale = math.sqrt(beam.EI / beam.rhoA) / l2 if l2 > 0.0 else math.inf
+    if not (math.isfinite(scale) and scale > 0.0):
+        raise ValueError(f"length = {beam.length!r}, rhoA = {beam.rhoA!r}, EI = {beam.EI!r}: the "
+                         f"frequency scale sqrt(EI/(rhoA l^4)) = {scale!r} is not a finite "
+                         "positive double; rescale the units")
     if method == "amm":
         from flexexu.amm import amm_modes
 

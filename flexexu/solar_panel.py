@@ -1240,6 +1240,29 @@ def _stage2_first_elastic(params: PanelParameters, elements: int) -> float:
     return float(f[1] if params.joint1.spring_stiffness > 0.0 else f[0])
 
 
+def _frequency_targets(target_hz: Sequence[float]) -> np.ndarray:
+    target = np.array([require_positive("target frequency", f) for f in target_hz], float)
+    if target.size != 2 or not target[0] < target[1]:
+        raise ValueError(f"target_hz = {tuple(target_hz)!r} must be two increasing frequencies")
+    return target
+
+
+def _lock_time_targets(target_s: Sequence[float]) -> np.ndarray:
+    target = np.array([require_positive("target lock time", x) for x in target_s], float)
+    if target.size != 2 or not target[0] < target[1]:
+        raise ValueError(f"target_s = {tuple(target_s)!r} must be (t_lock_joint2, "
+                         "t_lock_joint1) with joint 2 locking first")
+    return target
+
+
+def _rest_scan_points(scan_points: int) -> int:
+    if isinstance(scan_points, bool) or int(scan_points) != scan_points or scan_points < 0 \
+            or scan_points == 1:
+        raise ValueError(f"rest_scan_points = {scan_points!r} must be 0 (no scan) or an "
+                         "integer >= 2")
+    return int(scan_points)
+
+
 def fit_tip_masses(params: PanelParameters, target_hz: Sequence[float] = (0.39, 2.73),
                    elements: int = 2, scan_points: int = 40, scan_max: float = 20.0,
                    select_stage2_hz: float = PUBLISHED["f_after_joint2"]["flexible"],
@@ -1262,10 +1285,9 @@ def fit_tip_masses(params: PanelParameters, target_hz: Sequence[float] = (0.39, 
         Targets not positive and increasing, or no solution found in the scan range.
     """
     say = progress or (lambda msg: None)
-    target = np.array([require_positive("target frequency", f) for f in target_hz], float)
-    if target.size != 2 or not target[0] < target[1]:
-        raise ValueError(f"target_hz = {tuple(target_hz)!r} must be two increasing frequencies")
+    target = _frequency_targets(target_hz)
     elements = require_int_at_least("elements", elements, 1)
+    scan_points = require_int_at_least("scan_points", scan_points, 2)
 
     def fem_res(m):
         return stage3_frequencies(_with_masses(params, m), elements, "fem") / target - 1.0
@@ -1411,10 +1433,8 @@ def fit_rest_angles(params: PanelParameters, target_s: Sequence[float] = (2.898,
         Targets not positive and increasing, or no solution found.
     """
     say = progress or (lambda msg: None)
-    target = np.array([require_positive("target lock time", x) for x in target_s], float)
-    if target.size != 2 or not target[0] < target[1]:
-        raise ValueError(f"target_s = {tuple(target_s)!r} must be (t_lock_joint2, "
-                         "t_lock_joint1) with joint 2 locking first")
+    target = _lock_time_targets(target_s)
+    scan_points = _rest_scan_points(scan_points)
     end = 1.5 * float(target[1]) + 1.0
     count = [0]
 
@@ -1511,6 +1531,12 @@ def calibrate(params: PanelParameters, frequencies_hz: Sequence[float] = (0.39, 
     """Calibrate the tip masses (stage-3 frequencies, flexible linearisation with
     ``elements`` per link) and then the spring rest angles (rigid lock times, with the
     fitted masses). See :func:`fit_tip_masses` and :func:`fit_rest_angles`."""
+    # every input checked before the first (long) scan: bad input fails at once
+    _frequency_targets(frequencies_hz)
+    _lock_time_targets(lock_times_s)
+    require_int_at_least("elements", elements, 1)
+    require_int_at_least("mass_scan_points", mass_scan_points, 2)
+    _rest_scan_points(rest_scan_points)
     wall0 = _time.perf_counter()
     masses = fit_tip_masses(params, frequencies_hz, elements, mass_scan_points,
                             progress=progress)

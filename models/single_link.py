@@ -726,6 +726,11 @@ def run(params: SingleLinkParameters | None = None, angle: float = 1.0, move_tim
         raise ValueError(f"law = {law!r} is unknown; allowed: {', '.join(STAGE2_LAWS)}")
     ref = RestToRest(0.0, angle, move_time)
     model = controller_model(p, modes)
+    mode1_period = 2.0 * math.pi / float(model.bases[0][0].info["omega_rad_s"][0])
+    sample = max(require_positive("step", step), require_positive("output_interval", output_interval))
+    if sample > mode1_period / 4.0:  # the vibration measures need samples inside one period
+        raise ValueError(f"step = {step!r} (output_interval = {output_interval!r}) must be <= a "
+                         f"quarter of the first-mode period, {mode1_period / 4.0:.3g} s")
     ctl = make_controller(model, ref, stage2, law, kp, kv, kp_x, kv_x, strain_gain)
     measurement = _MEASUREMENT[law if stage2 else "off"]
 

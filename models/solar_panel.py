@@ -420,8 +420,8 @@ def cli(args: argparse.Namespace) -> int:
                          f"{', '.join(_VARIANT_CHOICES)}")
     if args.elements < 1:
         raise ValueError(f"--elements = {args.elements} must be an integer >= 1")
-    if args.end_time is not None and not args.end_time > 0:
-        raise ValueError(f"--end-time = {args.end_time} must be > 0")
+    if args.end_time is not None and not 0 < args.end_time < float("inf"):
+        raise ValueError(f"--end-time = {args.end_time} must be finite and > 0")
     conv = tuple(args.convergence_elements) if args.convergence else None
     if conv and min(conv) < 1:
         raise ValueError(f"--convergence-elements = {list(conv)} must be integers >= 1")
@@ -456,10 +456,10 @@ def add_calibrate_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--params", type=Path, default=None,
                         help="TOML file with the fixed (assumed) parameters and start values")
     parser.add_argument("--mass-scan", type=int, default=40,
-                        help="grid points per tip mass of the uniqueness scan (default 40)")
+                        help="grid points per tip mass of the uniqueness scan (>= 2, default 40)")
     parser.add_argument("--rest-scan", type=int, default=10,
                         help="grid points per rest angle of the uniqueness scan (default 10; "
-                        "0 = no scan)")
+                        "0 = no scan, else >= 2)")
     parser.add_argument("--no-verify", action="store_true",
                         help="skip the check with Exudyn's rigid variant")
     parser.add_argument("--write", type=Path, default=None,
@@ -515,7 +515,7 @@ def calibrate_cli(args: argparse.Namespace) -> int:
     if args.elements < 1:
         raise ValueError(f"--elements = {args.elements} must be an integer >= 1")
     params = load_parameters(args.params)
-    cal = calibrate(params, freqs, times, args.elements, max(args.mass_scan, 2),
+    cal = calibrate(params, freqs, times, args.elements, args.mass_scan,
                     args.rest_scan, not args.no_verify, _progress)
     stream = sys.stderr if args.json else sys.stdout
     print(_calibration_text(cal), file=stream)

@@ -315,11 +315,17 @@ def run(case: int | None = 1, elements: int = 4, stage2: bool = True, end_time: 
     if record_every < 1 or int(record_every) != record_every:
         raise ValueError(f"record_every = {record_every!r} must be an integer >= 1")
     task = task if task is not None else HelixTask()
-    if not float(end_time) > task.end_time:
-        raise ValueError(f"end_time = {end_time!r} must exceed the move's end {task.end_time:g} s")
+    if not (math.isfinite(float(end_time)) and float(end_time) > task.end_time):
+        raise ValueError(f"end_time = {end_time!r} must be finite and exceed the move's end "
+                         f"{task.end_time:g} s")
     setup = ClosedLoopSetup(elements=elements, controller_modes=controller_modes,
                             stator_fraction=stator_fraction, step_size=step,
                             isotropic_hubs=isotropic_hubs)
+    if progress is not None:  # inputs checked: bad input gets its one error line only
+        m = singularity_margins(task)
+        print(f"# 3R arm, case {case}, {setup.elements} elements/link, helix: min |sin θ3| "
+              f"{m.min_abs_sin_theta3:.3f}, min reach {m.min_horizontal_reach:.3f} m",
+              file=progress, flush=True)
     ref = HelixJointReference(task)
     true = setup.controller_model()
     model_ctl = true if error.exact else setup.controller_model(error, shapes_from=true)
@@ -582,10 +588,6 @@ def cli(args: argparse.Namespace) -> int:
     stage2 = _on_off("--stage2", args.stage2)
     if args.hubs not in ("isotropic", "axial"):
         raise ValueError(f"--hubs = {args.hubs!r} must be 'isotropic' or 'axial'")
-    m = singularity_margins()
-    print(f"# 3R arm, case {args.case}, {args.elements} elements/link, helix: min |sin θ3| "
-          f"{m.min_abs_sin_theta3:.3f}, min reach {m.min_horizontal_reach:.3f} m",
-          file=sys.stderr, flush=True)
     result = run(case=args.case, elements=args.elements, stage2=stage2, end_time=args.end_time,
                  stage2_velocity=args.stage2_velocity, stator_fraction=args.stator_fraction,
                  step=args.step, controller_modes=args.controller_modes,
@@ -596,6 +598,8 @@ def cli(args: argparse.Namespace) -> int:
     written = write_outputs(result, Path(args.out), summary) if getattr(args, "out", None) else []
     if getattr(args, "json", False):
         print(json.dumps(summary, indent=2))
+        if result.diverged:  # a failed solve says so: exit code 1 (flexexu.cli)
+            raise RuntimeError(f"3R arm run {summary['failure']}")
         return 0
 
     def fmt(v, unit, scale=1.0):
@@ -615,6 +619,8 @@ def cli(args: argparse.Namespace) -> int:
           f"{s['wall_time_s']:.1f} s" + (f"; {s['failure']}" if s["diverged"] else ""))
     for path in written:
         print(f"# wrote {path}")
+    if result.diverged:  # a failed solve says so: exit code 1 (flexexu.cli)
+        raise RuntimeError(f"3R arm run {s['failure']}")
     return 0
 
 
