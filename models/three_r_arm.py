@@ -345,6 +345,7 @@ def run(case: int | None = 1, elements: int = 4, stage2: bool = True, end_time: 
                      1 if t < task.end_time else 2))
 
     def law(t, state):
+        counter["t_last"] = t
         tau = np.asarray(controller(measure(t, state)), dtype=float)
         x_err = float(np.linalg.norm(state.tip_position - task(t)[0]))
         if counter["k"] % record_every == 0:
@@ -367,7 +368,7 @@ def run(case: int | None = 1, elements: int = 4, stage2: bool = True, end_time: 
     except (RuntimeError, ValueError) as err:
         # Exudyn re-raises an exception of the torque law (or its own solver failure) with
         # a traceback appended; keep the first informative line
-        t_fail = rows[-1][0] if rows else 0.0
+        t_fail = counter.get("t_last", 0.0)  # the last step the law saw (rows are sampled)
         lines = [ln.strip() for ln in str(err).splitlines() if ln.strip()]
         reason = next((ln for ln in lines if ln.startswith("_Diverged")), lines[0] if lines else "")
         failure = f"stopped near t = {t_fail:.3f} s: {reason.replace('_Diverged: ', '')}"
