@@ -51,6 +51,8 @@ from flexexu.rigid_chain import simulate_rigid
 from flexexu.simulate import RunResult, simulate
 
 __all__ = [
+    "GaugeStrainCheck",
+    "gauge_strain_check",
     "ASSUMPTIONS",
     "DEFAULTS_PATH",
     "PARAMETER_DOCS",
@@ -1073,6 +1075,72 @@ def run_panel(params: PanelParameters, variant: str = "flexible", elements: int 
                     signal_after_joint2_lock=sig2, signal_after_joint1_lock=sig1,
                     signal_notes=notes, messages=tuple(messages),
                     wall_time=_time.perf_counter() - wall0)
+
+
+@dataclass(frozen=True)
+class GaugeStrainCheck:
+    """Strain at a gauge at its peak, computed three ways (for validation) [-].
+
+    Attributes
+    ----------
+    engine : float
+        The chain engine's gauge strain (what runs report).
+    exudyn : float
+        (h/2) × Exudyn's own ``CurvatureLocal`` output of the cable element.
+    exact_field : float
+        (h/2) × the exact curvature (u'w'' − w'u'')/(u'² + w'²) of the deflection field (u, w)
+        in the hub frame, Hermite-interpolated from the element's nodes (an ANCF element is
+        exactly that cubic) — independent of Exudyn's curvature.
+    linear : float
+        (h/2) × w'' (linear beam theory).
+    slope : float
+        w' at the gauge (the small-slope error of ``linear`` is O(w'²)).
+    """
+
+    engine: float
+    exudyn: float
+    exact_field: float
+    linear: float
+    slope: float
+
+
+def gauge_strain_check(panel: PanelRun, params: PanelParameters, link: int) -> GaugeStrainCheck:
+    """The gauge strain of ``link`` (0 or 1) at its peak in a flexible run, three ways."""
+    import exudyn as exu
+
+    from flexexu.chain_builder import build_chain
+    from flexexu.fem import hermite_shape_functions
+
+    r = panel.run
+    i = int(np.argmax(np.abs(r.gauge(("link1", "link2")[link]))))
+    q, v = r.coordinates[i], r.velocities[i]
+    model = build_chain(r.chain, state=(q, v), sensors=False)
+    lk = model.links[link]
+    sd = model.mbs.systemData
+    s_g = (params.gauges.position1, params.gauges.position2)[link]
+    half = 0.5 * (params.link1.thickness, params.link2.thickness)[link]
+    le = lk.element_length
+    e = min(int(s_g // le), len(lk.elements) - 1)
+    x = s_g - e * le
+    kappa = model.mbs.GetObjectOutputBody(lk.elements[e], exu.OutputVariableType.CurvatureLocal,
+                                          localPosition=[x, 0.0, 0.0],
+                                          configuration=exu.ConfigurationType.Initial)
+    hub = np.asarray(sd.GetNodeLTGODE2(lk.hub_node))
+    phi = q[hub[2]]
+    rot = np.array([[math.cos(phi), -math.sin(phi)], [math.sin(phi), math.cos(phi)]])
+    u_d, w_d = [], []
+    for node in (lk.nodes[e], lk.nodes[e + 1]):
+        ix = np.asarray(sd.GetNodeLTGODE2(node))
+        pos = rot.T @ (q[ix[:2]] - q[hub[:2]])
+        slope = rot.T @ q[ix[2:4]]
+        u_d += [pos[0], slope[0]]
+        w_d += [pos[1], slope[1]]
+    n1 = hermite_shape_functions([x / le], le, 1)[0]
+    n2 = hermite_shape_functions([x / le], le, 2)[0]
+    u1, u2, w1, w2 = n1 @ u_d, n2 @ u_d, n1 @ w_d, n2 @ w_d
+    exact = (u1 * w2 - w1 * u2) / (u1**2 + w1**2)
+    return GaugeStrainCheck(float(r.gauge_strains[i, link]), half * float(kappa),
+                            half * float(exact), half * float(w2), float(w1))
 
 
 def link_shapes(panel: PanelRun, index: int, points_per_element: int = 8) -> list[np.ndarray]:

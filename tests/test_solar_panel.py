@@ -3,12 +3,9 @@ the locked configurations, gauge strain, momentum, signal frequencies, calibrati
 
 import math
 
-import exudyn as exu
 import numpy as np
 import pytest
 
-from flexexu.chain_builder import build_chain
-from flexexu.fem import hermite_shape_functions
 from flexexu.rigid_chain import simulate_rigid
 from flexexu.simulate import simulate
 from flexexu.solar_panel import (
@@ -19,6 +16,7 @@ from flexexu.solar_panel import (
     fem_locked_modes,
     fit_rest_angles,
     fit_tip_masses,
+    gauge_strain_check,
     load_parameters,
     locked_configuration,
     locked_modes,
@@ -199,39 +197,12 @@ def test_gauge_strain_agrees_with_deflection_field(flexible_run, defaults):
     the deflection field (u, w) in the hub frame, Hermite-interpolated from the nodes (an
     ANCF element is exactly that cubic): round-off, 1e-9. (c) Linear beam theory, strain =
     (h/2)·w'', differs by the small-slope error O(w'²): bound 2·w'(s_gauge)²."""
-    r = flexible_run.run
-    for k, name in enumerate(("link1", "link2")):
-        i = int(np.argmax(np.abs(r.gauge(name))))
-        q, v = r.coordinates[i], r.velocities[i]
-        model = build_chain(r.chain, state=(q, v), sensors=False)
-        lk = model.links[k]
-        sd = model.mbs.systemData
-        s_g = (defaults.gauges.position1, defaults.gauges.position2)[k]
-        h = (defaults.link1.thickness, defaults.link2.thickness)[k]
-        le = lk.element_length
-        e = min(int(s_g // le), len(lk.elements) - 1)
-        x = s_g - e * le
-        kappa = model.mbs.GetObjectOutputBody(lk.elements[e], exu.OutputVariableType.CurvatureLocal,
-                                              localPosition=[x, 0.0, 0.0],
-                                              configuration=exu.ConfigurationType.Initial)
-        assert r.gauge_strains[i, k] == pytest.approx(0.5 * h * kappa, rel=1e-9)
-        hub = np.asarray(sd.GetNodeLTGODE2(lk.hub_node))
-        phi = q[hub[2]]
-        rot = np.array([[math.cos(phi), -math.sin(phi)], [math.sin(phi), math.cos(phi)]])
-        u_dofs, w_dofs = [], []
-        for node in (lk.nodes[e], lk.nodes[e + 1]):
-            ix = np.asarray(sd.GetNodeLTGODE2(node))
-            pos = rot.T @ (q[ix[:2]] - q[hub[:2]])
-            slope = rot.T @ q[ix[2:4]]
-            u_dofs += [pos[0], slope[0]]
-            w_dofs += [pos[1], slope[1]]
-        n1 = hermite_shape_functions([x / le], le, 1)[0]
-        n2 = hermite_shape_functions([x / le], le, 2)[0]
-        u1, u2, w1, w2 = n1 @ u_dofs, n2 @ u_dofs, n1 @ w_dofs, n2 @ w_dofs
-        exact = (u1 * w2 - w1 * u2) / (u1**2 + w1**2)
-        assert exact == pytest.approx(kappa, rel=1e-9)
-        assert abs(w2 / kappa - 1.0) <= 2.0 * w1**2
-        assert abs(0.5 * h * kappa) > 2e-4  # a real bending state (> 200 µε), not zero
+    for k in (0, 1):
+        g = gauge_strain_check(flexible_run, defaults, k)
+        assert g.engine == pytest.approx(g.exudyn, rel=1e-9)
+        assert g.exact_field == pytest.approx(g.exudyn, rel=1e-9)
+        assert abs(g.linear / g.exudyn - 1.0) <= 2.0 * g.slope**2
+        assert abs(g.exudyn) > 2e-4  # a real bending state (> 200 µε), not zero
 
 
 # ---------------------------------------------------------------------------- locks

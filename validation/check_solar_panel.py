@@ -15,16 +15,14 @@
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import astuple, replace
 from pathlib import Path
 
-import exudyn as exu
 import numpy as np
 
 from flexexu.beam import TipBody
-from flexexu.chain_builder import build_chain
 from flexexu.cli import load_model
-from flexexu.fem import BeamChainFEM, ClampedBase, Junction, Segment, hermite_shape_functions
+from flexexu.fem import BeamChainFEM, ClampedBase, Junction, Segment
 from flexexu.rigid_chain import simulate_rigid
 from flexexu.simulate import simulate
 from flexexu.solar_panel import (
@@ -36,6 +34,7 @@ from flexexu.solar_panel import (
     fit_tip_masses,
     format_comparison,
     format_convergence,
+    gauge_strain_check,
     load_parameters,
     locked_configuration,
     locked_modes,
@@ -48,41 +47,6 @@ from flexexu.solar_panel import (
 from flexexu.validation import StudyOutput, check, comparison, study
 
 SRC = "SPEC §8 (seed lecture notes)"
-
-
-def _strain_from_deflection(pr, params, link: int):
-    """(engine strain, Exudyn CurvatureLocal strain, exact-curvature strain from the (u, w)
-    field, linear w'' strain, slope w' at the gauge) at the gauge's peak."""
-    r = pr.run
-    name = ("link1", "link2")[link]
-    i = int(np.argmax(np.abs(r.gauge(name))))
-    q, v = r.coordinates[i], r.velocities[i]
-    model = build_chain(r.chain, state=(q, v), sensors=False)
-    lk = model.links[link]
-    sd = model.mbs.systemData
-    s_g = (params.gauges.position1, params.gauges.position2)[link]
-    half = 0.5 * (params.link1.thickness, params.link2.thickness)[link]
-    le = lk.element_length
-    e = min(int(s_g // le), len(lk.elements) - 1)
-    x = s_g - e * le
-    kappa = model.mbs.GetObjectOutputBody(lk.elements[e], exu.OutputVariableType.CurvatureLocal,
-                                          localPosition=[x, 0.0, 0.0],
-                                          configuration=exu.ConfigurationType.Initial)
-    hub = np.asarray(sd.GetNodeLTGODE2(lk.hub_node))
-    phi = q[hub[2]]
-    rot = np.array([[math.cos(phi), -math.sin(phi)], [math.sin(phi), math.cos(phi)]])
-    u_d, w_d = [], []
-    for node in (lk.nodes[e], lk.nodes[e + 1]):
-        ix = np.asarray(sd.GetNodeLTGODE2(node))
-        pos = rot.T @ (q[ix[:2]] - q[hub[:2]])
-        slope = rot.T @ q[ix[2:4]]
-        u_d += [pos[0], slope[0]]
-        w_d += [pos[1], slope[1]]
-    n1 = hermite_shape_functions([x / le], le, 1)[0]
-    n2 = hermite_shape_functions([x / le], le, 2)[0]
-    u1, u2, w1, w2 = n1 @ u_d, n2 @ u_d, n1 @ w_d, n2 @ w_d
-    exact = (u1 * w2 - w1 * u2) / (u1**2 + w1**2)
-    return r.gauge_strains[i, link], half * kappa, half * exact, half * w2, w1
 
 
 def _other_params(p):
@@ -175,7 +139,7 @@ def solar_panel(out_dir: Path) -> StudyOutput:
 
     # --- gauge strain vs the deflection field
     for link in (0, 1):
-        eng, exu_s, exact, lin, slope = _strain_from_deflection(flex, p, link)
+        eng, exu_s, exact, lin, slope = astuple(gauge_strain_check(flex, p, link))
         name = f"link{link + 1}"
         out.checks.append(check(f"{name} gauge strain: engine vs Exudyn CurvatureLocal", eng,
                                 exu_s, 1e-9, "-", "Exudyn ObjectANCFCable2D output",
