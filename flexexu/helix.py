@@ -38,6 +38,7 @@ tests check both). The desired joint path is the closed-form inverse, its rates
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -232,7 +233,8 @@ class HelixTask:
         object.__setattr__(self, "axis", tuple(a / np.linalg.norm(a)))
 
     # ------------------------------------------------------------------ geometry
-    @property
+    # frame and profile are cached: the task is called several times per control step
+    @functools.cached_property
     def frame(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(e1, e2, e3): in-plane directions and the axis."""
         e3 = np.asarray(self.axis)
@@ -241,7 +243,7 @@ class HelixTask:
         e1 /= np.linalg.norm(e1)
         return e1, np.cross(e3, e1), e3
 
-    @property
+    @functools.cached_property
     def profile(self) -> RestToRest:
         """φ(t): the cycloidal move of the helix angle from 0 to ``sweep``."""
         return RestToRest(0.0, self.sweep, self.duration, self.start_time)
