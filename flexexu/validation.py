@@ -238,10 +238,12 @@ def write_report(results, out_dir: Path, quick: bool) -> dict:
             hp.append(f"<p>{html.escape(note)}</p>")
         for fig in out.figures:
             fig = Path(fig)
-            md += [f"![{fig.stem}]({fig.relative_to(out_dir) if fig.is_relative_to(out_dir) else fig})", ""]
+            rel = fig.relative_to(out_dir) if fig.is_relative_to(out_dir) else fig
+            label = str(rel.with_suffix(""))  # e.g. three_r_arm/case1_rigid/errors
+            md += [f"![{label}]({rel})", ""]
             data = base64.b64encode(fig.read_bytes()).decode()
             hp.append(f"<figure><img src='data:image/png;base64,{data}' style='max-width:100%'>"
-                      f"<figcaption>{html.escape(fig.stem)}</figcaption></figure>")
+                      f"<figcaption>{html.escape(label)}</figcaption></figure>")
     (out_dir / "report.md").write_text("\n".join(md))
     style = ("body{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em}"
              "table{border-collapse:collapse;font-size:0.85em}td,th{border:1px solid #ccc;"
