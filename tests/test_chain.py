@@ -6,6 +6,7 @@ import math
 import exudyn as exu
 import numpy as np
 import pytest
+from chain_examples import array_chain
 
 from flexexu.amm import clamped_mass_roots
 from flexexu.beam import TipBody
@@ -13,24 +14,6 @@ from flexexu.chain import Chain, FlexibleLink, Gauge, Joint, Lock, PointBody, Ri
 from flexexu.chain_builder import build_chain, chain_modes, quiet_settings
 from flexexu.fem import BeamChainFEM, ClampedBase, HubBase, Junction, Segment
 from flexexu.simulate import static_state
-
-
-def array_chain(elements=2, theta=(0.0, math.pi), rates=(0.0, 0.0), locks=True, ea=1e7):
-    """Two-panel array of SPEC §8 (lengths, ρA = mass/length, EI, thickness, springs); the
-    hub/tip masses and spring rest angles are plausible choices (SPEC: not published)."""
-    l1 = FlexibleLink(1.006423, 0.52334 / 1.006423, 20.5879, EA=ea, thickness=4.4519e-3,
-                      elements=elements)
-    l2 = FlexibleLink(0.9945, 0.42958 / 0.9945, 20.3819, EA=ea, thickness=4.437e-3,
-                      elements=elements)
-    j1 = Joint(hub_inertia=2e-3, hub_mass=0.05, spring_stiffness=0.0789, spring_rest_angle=2.5,
-               lock=Lock(math.pi / 2, "increasing") if locks else None,
-               initial_angle=theta[0], initial_rate=rates[0])
-    j2 = Joint(hub_inertia=2e-3, hub_mass=0.05, spring_stiffness=0.0789, spring_rest_angle=-1.0,
-               lock=Lock(0.0, "decreasing") if locks else None,
-               initial_angle=theta[1], initial_rate=rates[1])
-    return Chain(links=(l1, l2), joints=(j1, j2),
-                 tip_bodies=(PointBody(0.05, 1e-4), PointBody(0.1, 2e-4)),
-                 gauges=(Gauge(0, 0.05, "g1"), Gauge(1, 0.05, "g2")))
 
 
 # ---------------------------------------------------------------------------- validation

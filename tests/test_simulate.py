@@ -6,32 +6,14 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from chain_examples import array_chain
 
 from flexexu.beam import TipBody
-from flexexu.chain import Chain, FlexibleLink, Gauge, Joint, Lock, PointBody, RigidLink
+from flexexu.chain import Chain, FlexibleLink, Joint, PointBody, RigidLink
 from flexexu.chain_builder import build_chain, chain_modes
 from flexexu.fem import BeamChainFEM, ClampedBase, HubBase, Junction, Segment
 from flexexu.rigid_chain import simulate_rigid
 from flexexu.simulate import SolverError, hermite_crossing, simulate
-
-
-def array_chain(elements=2, theta=(0.0, math.pi), locks=True, base_spring=True, damping=0.0):
-    """Two-panel array of SPEC §8 (lengths, ρA = mass/length, EI, thickness, 0.0789 N m/rad
-    springs, folded θ2 = π). Hub and tip masses and the spring rest angles (2.5 and −1.0 rad,
-    so that the motion reaches both locks) are plausible choices: SPEC says they are not
-    published. ``damping`` is the ANCF bending damping [N m² s] of both links."""
-    l1 = FlexibleLink(1.006423, 0.52334 / 1.006423, 20.5879, EA=1e7, thickness=4.4519e-3,
-                      elements=elements, bending_damping=damping)
-    l2 = FlexibleLink(0.9945, 0.42958 / 0.9945, 20.3819, EA=1e7, thickness=4.437e-3,
-                      elements=elements, bending_damping=damping)
-    j1 = Joint(hub_inertia=2e-3, hub_mass=0.05, spring_stiffness=0.0789 if base_spring else 0.0,
-               spring_rest_angle=2.5, lock=Lock(math.pi / 2, "increasing") if locks else None,
-               initial_angle=theta[0])
-    j2 = Joint(hub_inertia=2e-3, hub_mass=0.05, spring_stiffness=0.0789, spring_rest_angle=-1.0,
-               lock=Lock(0.0, "decreasing") if locks else None, initial_angle=theta[1])
-    return Chain(links=(l1, l2), joints=(j1, j2),
-                 tip_bodies=(PointBody(0.05, 1e-4), PointBody(0.1, 2e-4)),
-                 gauges=(Gauge(0, 0.05, "g1"), Gauge(1, 0.05, "g2")))
 
 
 @pytest.fixture(scope="module")
