@@ -70,6 +70,7 @@ from exudyn.itemInterface import (
 )
 
 from flexexu.chain import Chain, FlexibleLink
+from flexexu.fem import element_matrices, hermite_shape_functions
 
 __all__ = [
     "BENDING_SHARE_THRESHOLD",
@@ -116,30 +117,19 @@ def quiet_settings() -> exu.SimulationSettings:
 def cable_shape_functions(xi, le: float, derivative: int = 0) -> np.ndarray:
     """Hermite cubic shape functions of an ANCF cable element (columns: node-0 position,
     node-0 slope, node-1 position, node-1 slope), derivative 0, 1 or 2 with respect to the
-    arc length; ``xi = x/le`` in [0, 1]. Returns shape (len(xi), 4)."""
-    xi = np.atleast_1d(np.asarray(xi, dtype=float))
-    if derivative == 0:
-        s = [1 - 3 * xi**2 + 2 * xi**3, le * (xi - 2 * xi**2 + xi**3),
-             3 * xi**2 - 2 * xi**3, le * (-xi**2 + xi**3)]
-    elif derivative == 1:
-        s = [(-6 * xi + 6 * xi**2) / le, 1 - 4 * xi + 3 * xi**2,
-             (6 * xi - 6 * xi**2) / le, -2 * xi + 3 * xi**2]
-    elif derivative == 2:
-        s = [(-6 + 12 * xi) / le**2, (-4 + 6 * xi) / le,
-             (6 - 12 * xi) / le**2, (-2 + 6 * xi) / le]
-    else:
+    arc length; ``xi = x/le`` in [0, 1]. Returns shape (len(xi), 4). They are the Hermite
+    beam's (:func:`flexexu.fem.hermite_shape_functions`): an ANCF cable interpolates each
+    position component with them."""
+    if derivative not in (0, 1, 2):
         raise ValueError(f"derivative = {derivative!r} must be 0, 1 or 2")
-    return np.stack(s, axis=-1)
+    return hermite_shape_functions(np.atleast_1d(np.asarray(xi, dtype=float)), le, derivative)
 
 
 def cable_mass_matrix(le: float, rhoA: float) -> np.ndarray:
     """Consistent 8×8 mass matrix ρA ∫ Sᵀ S dx of an ANCF cable element on
-    (x0, y0, x0', y0', x1, y1, x1', y1')."""
-    pts, w = _GAUSS_MASS
-    xi = 0.5 * (pts + 1.0)
-    s = cable_shape_functions(xi, le)  # (ng, 4)
-    m4 = rhoA * 0.5 * le * np.einsum("g,ga,gb->ab", w, s, s)
-    return np.kron(m4, np.eye(2))
+    (x0, y0, x0', y0', x1, y1, x1', y1'): the Hermite beam's consistent mass for each of the
+    two position components."""
+    return np.kron(element_matrices(le, rhoA, 1.0)[0], np.eye(2))
 
 
 @dataclass(frozen=True)

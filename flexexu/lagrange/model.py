@@ -437,9 +437,11 @@ class ChainModel:
         J, _, _ = self._particles(fs, q)
         return self._assemble_M(J)
 
-    def _assemble_M(self, J) -> np.ndarray:
+    def _assemble_M(self, J, Js=None) -> np.ndarray:
+        """M = Σ σ JᵀJ (+ rotor inertias); ``Js`` = J·σ if the caller already has it."""
         J2 = J.reshape(-1, self.n)
-        M = (J2 * self._sigma3).T @ J2
+        Js = J2 * self._sigma3 if Js is None else Js
+        M = Js.T @ J2
         M = 0.5 * (M + M.T)
         M.flat[:: self.n + 1] += self._rotor
         return M
@@ -480,11 +482,8 @@ class ChainModel:
         J2 = J.reshape(-1, self.n)
         Js = J2 * self._sigma3
         C = Js.T @ Jd.reshape(-1, self.n)
-        M = Js.T @ J2
-        M = 0.5 * (M + M.T)
-        M.flat[:: self.n + 1] += self._rotor
-        G = -(self._wg @ J2) if self._has_gravity else np.zeros(self.n)
-        return DynamicsTerms(M, C, C @ qd, G, self.K, self.nr)
+        M = self._assemble_M(J, Js)
+        return DynamicsTerms(M, C, C @ qd, self._assemble_G(J), self.K, self.nr)
 
     def elastic_forces(self, q) -> np.ndarray:
         """Spring and strain forces ``K (q − rest)`` (N,) (rest values on the joint block)."""
