@@ -78,6 +78,7 @@ from flexexu._checks import (
     require_positive,
 )
 from flexexu.beam import BeamProperties, TipBody
+from flexexu.chain_builder import quiet_settings
 from flexexu.modal import ModalResult
 
 __all__ = [
@@ -314,17 +315,6 @@ def build_link(
     )
 
 
-def _quiet_settings() -> exu.SimulationSettings:
-    settings = exu.SimulationSettings()
-    # 1.12+ names (the old ones raise DeprecationWarning)
-    settings.solution.file.write = False
-    settings.solution.sensors.active = False
-    settings.show.statistics = False
-    settings.show.computationTime = False
-    settings.staticSolver.verboseMode = 0
-    return settings
-
-
 def ancf_link_modes(
     beam: BeamProperties,
     tip: TipBody | None,
@@ -377,7 +367,7 @@ def ancf_link_modes(
 
     t0 = time.perf_counter()
     lam, vectors = mbs.ComputeODE2Eigenvalues(
-        simulationSettings=_quiet_settings(), useAbsoluteValues=False
+        simulationSettings=quiet_settings(), useAbsoluteValues=False
     )
     solve_s = time.perf_counter() - t0
     lam = np.asarray(lam, dtype=float)

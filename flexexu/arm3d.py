@@ -1337,12 +1337,11 @@ def arm_energy(model: Arm3DModel, configuration: str = "current") -> ArmEnergy:
 # --------------------------------------------------------------------------------------------
 def _simulation_settings(solver: ArmSolverSettings, duration: float):
     exu, _ = _exu()
-    s = exu.SimulationSettings()
-    s.solution.file.write = False
+    from flexexu.chain_builder import quiet_settings
+
+    s = quiet_settings()
+    s.solution.sensors.active = True  # the Exudyn default; records nothing at this period
     s.solution.sensors.writePeriod = 1.0e9
-    s.show.statistics = False
-    s.show.computationTime = False
-    s.timeIntegration.verboseMode = 0
     s.timeIntegration.endTime = float(duration)
     s.timeIntegration.numberOfSteps = max(1, round(duration / solver.step_size))
     s.timeIntegration.generalizedAlpha.spectralRadius = solver.spectral_radius

@@ -497,15 +497,11 @@ class FlexibleJointRun:
 
 
 def _solver_settings(h: float, end_time: float, rho: float, output_interval: float):
-    import exudyn as exu
+    from flexexu.chain_builder import quiet_settings
 
-    s = exu.SimulationSettings()
-    s.solution.file.write = False
+    s = quiet_settings()
     s.solution.sensors.active = True
     s.solution.sensors.writePeriod = output_interval
-    s.show.statistics = False
-    s.show.computationTime = False
-    s.timeIntegration.verboseMode = 0
     s.timeIntegration.endTime = end_time
     s.timeIntegration.numberOfSteps = round(end_time / h)
     s.timeIntegration.generalizedAlpha.spectralRadius = rho

@@ -97,6 +97,7 @@ from flexexu.arm3d import (
     set_joint_locks,
     simulate_arm,
 )
+from flexexu.chain_builder import quiet_settings
 from flexexu.control import (
     ComputedTorqueController,
     EndPointController,
@@ -331,11 +332,8 @@ def build_plant(setup: ClosedLoopSetup, joint_angles) -> Arm3DModel:
         js = list(setup.stator_inertia_tensor)
         mbs.SetObjectParameter(model.handles.tip_frame.body, "inertia", js + [0.0, 0.0, 0.0])
         mbs.Assemble()
-    s = exu.SimulationSettings()
-    s.solution.file.write = False
-    s.show.statistics = False
-    s.show.computationTime = False
-    s.staticSolver.verboseMode = 0
+    s = quiet_settings()
+    s.solution.sensors.active = True  # as before (Exudyn default)
     s.staticSolver.newton.relativeTolerance = 1.0e-8
     s.staticSolver.newton.absoluteTolerance = 1.0e-6
     try:

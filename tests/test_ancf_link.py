@@ -29,6 +29,7 @@ from flexexu.ancf_link import (
     build_link,
 )
 from flexexu.beam import BeamProperties, TipBody
+from flexexu.chain_builder import quiet_settings
 from flexexu.modal import ModalResult
 
 # Seed Table 1 beam (SPEC §5): l = 1 m, ρA = 0.331 kg/m, EI = 1165.5 N m², EA = 1e7 N.
@@ -262,16 +263,6 @@ def test_hub_against_fem_hub_base(inertia, stiffness):
 
 
 # --------------------------------------------------------------------- builder
-def _static_settings() -> exu.SimulationSettings:
-    s = exu.SimulationSettings()
-    s.solution.file.write = False
-    s.solution.sensors.active = False
-    s.show.statistics = False
-    s.show.computationTime = False
-    s.staticSolver.verboseMode = 0
-    return s
-
-
 def test_builder_handles_and_static_tip_load(tmp_path, monkeypatch):
     # Clamp and tip body checked in Exudyn's (nonlinear) static solver against Euler–Bernoulli:
     # weight W = Mp g of a tip body with centre of mass c beyond the end, plus a tip force F:
@@ -302,7 +293,7 @@ def test_builder_handles_and_static_tip_load(tmp_path, monkeypatch):
         )
     )
     mbs.Assemble()
-    assert mbs.SolveStatic(_static_settings())
+    assert mbs.SolveStatic(quiet_settings())
     q = mbs.GetNodeOutput(h.nodes[-1], exu.OutputVariableType.Coordinates)  # displacements
     l, ei, w = beam.length, beam.EI, tip.mass * g
     c = tip.first_moment / tip.mass
