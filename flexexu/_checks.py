@@ -89,13 +89,16 @@ def require_steps(end_time: float, step: float, start: float = 0.0, end_name: st
                   step_name: str = "step", limit: int = MAX_STEPS) -> int:
     """Number of steps ``ceil((end_time − start)/step)`` of a run, checked against ``limit``
     (:data:`flexexu.limits.MAX_STEPS`) before anything is allocated; both times must be finite
-    and > 0 (``end_time > start``)."""
+    and > 0, and the run at least one step long (``end_time >= start + step``)."""
     t_end = require_positive(end_name, end_time)
     h = require_positive(step_name, step)
     span = t_end - require_finite("start time", start)
     if span <= 0.0:
         raise InputError(f"{end_name} = {end_time!r} must be > the start time {start!r} s")
     ratio = span / h
+    if ratio < 1.0 - 1e-9:  # below one step the integrator would take a sub-normal step
+        raise InputError(f"{end_name} = {t_end:g} s is shorter than one {step_name} "
+                         f"({h:g} s) after the start {start:g} s; allowed: at least one step")
     if not ratio <= limit:
         raise InputError(f"{end_name} = {t_end:g} s with {step_name} = {h:g} s is {ratio:.3g} "
                          f"time steps, above the limit {limit} (flexexu.limits.MAX_STEPS)")

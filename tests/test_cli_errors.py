@@ -43,6 +43,8 @@ def files(tmp_path_factory):
     (["run", "three-r-arm", "--elements", "0"], ["elements", "0"]),
     (["run", "three-r-arm", "--step", "0"], ["step", "0.0"]),
     (["run", "solar-panel", "--end-time", "nan"], ["--end-time", "nan", "finite"]),
+    # a run shorter than one step (was: Exudyn's solve failed on a sub-normal step, exit 1)
+    (["run", "solar-panel", "--end-time", "5e-324"], ["end_time", "4.94066e-324", "one step"]),
     (["run", "solar-panel", "--params", "{d}/neg_sp.toml"], ["[link1] mass", "-0.5"]),
     (["run", "solar-panel", "--params", "{d}/bad.toml"], ["not valid TOML"]),
     (["run", "flexible-joint", "--end-time", "nan"], ["end_time", "nan"]),
