@@ -1,18 +1,110 @@
-"""Matplotlib figures from result objects (headless: Agg backend). No physics here."""
+"""Matplotlib figures from result objects, drawn headless. No physics here.
+
+:func:`new_figure` and :func:`save_png` are the cheap way to make a figure: a
+:class:`matplotlib.figure.Figure` on the Agg canvas directly (no :mod:`matplotlib.pyplot`, no
+figure manager, nothing to close) with fixed margins in inches instead of ``tight_layout`` /
+``constrained_layout`` (which measure every text once more and make ``savefig`` draw the figure
+twice). matplotlib is imported inside these functions only, so importing this module costs
+nothing.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
 
+from flexexu.errors import InputError
 from flexexu.results import ModalResult
 
-__all__ = ["plot_modal_result"]
+__all__ = ["new_figure", "plot_modal_result", "save_png"]
+
+#: PNG resolution of the package's figures [dots per inch]
+DPI = 110
+
+
+def new_figure(width: float, height: float, nrows: int = 1, ncols: int = 1, *,
+               left: float = 0.85, right: float = 0.2, bottom: float = 0.55, top: float = 0.45,
+               hspace: float = 0.25, wspace: float = 0.75, sharex: bool = False,
+               sharey: bool = False, squeeze: bool = True):
+    """A figure with an ``nrows`` x ``ncols`` grid of axes and fixed margins.
+
+    Parameters
+    ----------
+    width, height : float
+        Figure size [inch].
+    nrows, ncols : int, optional
+        Axes grid.
+    left, right, bottom, top : float, optional
+        Margins between the figure edge and the axes grid [inch]: ``left`` holds the y tick
+        labels and label, ``bottom`` the x ones, ``top`` the title (about 0.2 in per title line
+        at 10 pt, more for a multi-line one).
+    hspace, wspace : float, optional
+        Gaps between rows / columns of axes [inch].
+    sharex, sharey : bool, optional
+        Share the x / y axis among the axes (inner tick labels hidden).
+    squeeze : bool, optional
+        Drop grid dimensions of length one from ``axes`` (else always 2-D).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+        The figure, on an Agg canvas (save it with :func:`save_png`).
+    axes : numpy.ndarray of matplotlib.axes.Axes
+        Shape ``(nrows, ncols)``; with ``squeeze``, as :func:`matplotlib.pyplot.subplots` gives
+        it (a single Axes for a 1 x 1 grid, 1-D for one row or column).
+
+    Raises
+    ------
+    InputError
+        If the margins and gaps leave no room for the axes.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width, height))
+    FigureCanvasAgg(fig)
+    ax_w = (width - left - right - (ncols - 1) * wspace) / ncols
+    ax_h = (height - bottom - top - (nrows - 1) * hspace) / nrows
+    if ax_w <= 0 or ax_h <= 0:
+        raise InputError(f"margins (left {left}, right {right}, bottom {bottom}, top {top}, "
+                         f"hspace {hspace}, wspace {wspace} in) leave no room for a {nrows} x "
+                         f"{ncols} grid of axes in a {width} x {height} in figure; allowed: "
+                         "margins and gaps smaller than the figure")
+    axes = fig.subplots(nrows, ncols, sharex=sharex, sharey=sharey, squeeze=False,
+                        gridspec_kw={"left": left / width, "right": 1.0 - right / width,
+                                     "bottom": bottom / height, "top": 1.0 - top / height,
+                                     "hspace": hspace / ax_h, "wspace": wspace / ax_w})
+    if not squeeze:
+        return fig, axes
+    return fig, (axes[0, 0] if axes.size == 1 else axes.reshape(-1))
+
+
+def save_png(fig, path: str | Path, dpi: int = DPI) -> Path:
+    """Write ``fig`` as a PNG file at ``dpi`` and return its path.
+
+    zlib level 1: about a third of the encoding time of the default level 6 for files about
+    1.5 times larger. A figure from :func:`new_figure` needs no closing; one made with
+    :mod:`matplotlib.pyplot` still has to be closed by its caller.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : str or Path
+        PNG file to write (its directory is created).
+    dpi : int, optional
+        Resolution [dots per inch].
+
+    Returns
+    -------
+    Path
+        The written file.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi, pil_kwargs={"compress_level": 1})
+    return path
 
 
 def plot_modal_result(result: ModalResult, path: str | Path, title: str | None = None) -> Path:
@@ -32,14 +124,17 @@ def plot_modal_result(result: ModalResult, path: str | Path, title: str | None =
     Path
         The written file.
     """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    from matplotlib.ticker import LogFormatter
+
     has_shapes = result.mode_shapes is not None and result.shape_positions is not None
-    fig, axes = plt.subplots(1, 2 if has_shapes else 1, figsize=(11 if has_shapes else 6, 4.2))
-    axes = np.atleast_1d(axes)
-    ax = axes[0]
+    fig, axes = new_figure(11 if has_shapes else 6, 4.2, 1, 2 if has_shapes else 1, left=0.8,
+                           right=0.2, bottom=0.55, top=0.45, wspace=1.0, squeeze=False)
+    ax = axes[0, 0]
     k = np.arange(1, len(result.omega_rad_s) + 1)
     ax.semilogy(k, result.frequency_hz, "o-")
+    # plain numbers on the log axis (matplotlib's default writes mathtext powers of ten)
+    ax.yaxis.set_major_formatter(LogFormatter())
+    ax.yaxis.set_minor_formatter(LogFormatter(labelOnlyBase=False))
     for ki, f in zip(k, result.frequency_hz):
         ax.annotate(f"{f:.4g} Hz", (ki, f), textcoords="offset points", xytext=(5, -12), fontsize=8)
     ax.set_xlabel("mode number")
@@ -47,7 +142,7 @@ def plot_modal_result(result: ModalResult, path: str | Path, title: str | None =
     ax.set_xticks(k)
     ax.grid(True, which="both", alpha=0.3)
     if has_shapes:
-        ax = axes[1]
+        ax = axes[0, 1]
         shapes = np.asarray(result.mode_shapes)
         s = np.asarray(result.shape_positions)
         for i in range(shapes.shape[1]):
@@ -56,11 +151,8 @@ def plot_modal_result(result: ModalResult, path: str | Path, title: str | None =
             ax.plot(s, w / scale, label=f"mode {i + 1}: {result.frequency_hz[i]:.4g} Hz")
         ax.axhline(0.0, color="k", lw=0.5)
         ax.set_xlabel("position along the link s [m]")
-        ax.set_ylabel("transverse shape (max-normalised) [-]")
+        ax.set_ylabel("transverse shape\n(max-normalised) [-]")
         ax.legend(fontsize=8)
         ax.grid(True, alpha=0.3)
     fig.suptitle(title or f"Bending modes ({result.method})")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_png(fig, path, dpi=120)

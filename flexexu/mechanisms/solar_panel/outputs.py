@@ -19,6 +19,7 @@ import numpy as np
 from flexexu.mechanisms.solar_panel.model import link_shapes
 from flexexu.mechanisms.solar_panel.parameters import PUBLISHED
 from flexexu.mechanisms.solar_panel.study import SolarPanelResult
+from flexexu.plotting import new_figure, save_png
 from flexexu.results import json_text
 
 __all__ = ["write_outputs"]
@@ -42,19 +43,18 @@ def _write_csv(path: Path, columns: dict, events: list[str] | None = None) -> No
 
 
 def _save(fig, path: Path, files: list) -> None:
-    import matplotlib.pyplot as plt
-
-    engine = fig.get_layout_engine()
-    if engine is None or not engine.__class__.__name__.startswith("Constrained"):
-        fig.tight_layout()
-    # zlib level 1: a third of the encoding time of the default level 6, files ~1.5x larger
-    fig.savefig(path, dpi=110, pil_kwargs={"compress_level": 1})
-    plt.close(fig)
-    files.append(path)
+    files.append(save_png(fig, path))
 
 
-def _plot_rotations(plt, result: SolarPanelResult, out: Path, files: list) -> None:
-    fig, axes = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+def _title_top(text: str, fontsize: float) -> float:
+    """Top margin [inch] that holds the suptitle ``text`` (its lines at ``fontsize`` pt)."""
+    return 0.25 + (text.count("\n") + 1) * 1.25 * fontsize / 72.0
+
+
+def _plot_rotations(result: SolarPanelResult, out: Path, files: list) -> None:
+    title = "Two-panel array: joint rotations (dotted: our lock times)"
+    fig, axes = new_figure(8, 6.5, 2, 1, sharex=True, left=0.8, top=_title_top(title, 12),
+                           hspace=0.2)
     for v, pr in result.runs.items():
         r = pr.run
         label = v + (f" ({pr.elements} el./link)" if v == "flexible" else "")
@@ -75,7 +75,7 @@ def _plot_rotations(plt, result: SolarPanelResult, out: Path, files: list) -> No
     axes[0].set_ylabel("joint 1 rotation θ1 [deg]")
     axes[1].set_ylabel("joint 2 rotation θ2 [deg]")
     axes[1].set_xlabel("time [s]")
-    fig.suptitle("Two-panel array: joint rotations (dotted: our lock times)")
+    fig.suptitle(title)
     _save(fig, out / "joint_rotations.png", files)
 
 
@@ -85,9 +85,14 @@ _STAGE_NAMES = {"stage1": "stage 1 (both joints free)", "stage2": "stage 2 (join
                 "stage3": "stage 3 (both locked)", "joint1_first": "joint 1 locked first"}
 
 
-def _plot_strains(plt, flex, out: Path, files: list) -> None:
+def _plot_strains(flex, out: Path, files: list) -> None:
     r = flex.run
-    fig, axes = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+    g = flex.params.gauges
+    title = (f"Strain near the link bases (gauges at {g.position1:g} m / {g.position2:g} m)"
+             "\nshaded: stages; dashed: the source's flexible-model maxima per stage")
+    # the per-stage maxima are written just above each axes (up to ~0.3 in)
+    fig, axes = new_figure(8, 6.5, 2, 1, sharex=True, left=0.8,
+                           top=_title_top(title, 10) + 0.3, hspace=0.45)
     for ax, name in zip(axes, ("link1", "link2")):
         ax.plot(r.t, 1e6 * r.gauge(name), lw=0.8, color="tab:blue")
         for stage, (a, b) in flex.stage_windows.items():
@@ -110,29 +115,31 @@ def _plot_strains(plt, flex, out: Path, files: list) -> None:
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7, loc="lower right")
     axes[1].set_xlabel("time [s] (dotted: lock instants)")
-    g = flex.params.gauges
-    fig.suptitle(f"Strain near the link bases (gauges at {g.position1:g} m / {g.position2:g} m)"
-                 "\nshaded: stages; dashed: the source's flexible-model maxima per stage",
-                 fontsize=10)
+    fig.suptitle(title, fontsize=10)
     _save(fig, out / "strains.png", files)
 
 
-def _plot_deployment(plt, result: SolarPanelResult, out: Path, files: list) -> None:
-    import matplotlib
+def _plot_deployment(result: SolarPanelResult, out: Path, files: list) -> None:
+    from matplotlib import colormaps
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
 
     n = len(result.runs)
-    fig, axes = plt.subplots(1, n, figsize=(4.6 * n + 0.6, 6.0), squeeze=False,
-                             layout="constrained")
-    cmap = plt.get_cmap("viridis")
-    spans = []
+    width = 4.6 * n + 0.6
+    title = "\n".join(textwrap.wrap(
+        "Deployment of the two-panel array: link shapes at 14 equal time steps from the folded "
+        "start to 1 s after the joint-1 lock, and at both lock instants (base ■ at joint 1, "
+        "dots: joint 2)", int(width / 0.075)))
+    fig, axes = new_figure(width, 6.0, 1, n, squeeze=False, left=0.75, right=0.15,
+                           top=_title_top(title, 9) + 0.45, wspace=0.7)
+    cmap = colormaps["viridis"]
     for ax, (v, pr) in zip(axes[0], result.runs.items()):
         t = pr.run.t
         last = pr.t_lock_joint1 if pr.t_lock_joint1 is not None else t[-1]
         t_show = min(t[-1], last + 1.0)
-        spans.append(t_show)
         times = list(np.linspace(0.0, t_show, 14))
         times += [x for x in (pr.t_lock_joint2, pr.t_lock_joint1) if x is not None]
-        norm = matplotlib.colors.Normalize(0.0, t_show)
+        norm = Normalize(0.0, t_show)
         samples = [int(min(np.searchsorted(t, tk), t.size - 1)) for tk in sorted(times)]
         for i, shapes in zip(samples, link_shapes(pr, samples)):
             c = cmap(norm(t[i]))
@@ -147,16 +154,22 @@ def _plot_deployment(plt, result: SolarPanelResult, out: Path, files: list) -> N
         locks = ", ".join(f"j{k} {tl:.3f} s" for k, tl in ((2, pr.t_lock_joint2),
                                                           (1, pr.t_lock_joint1)) if tl is not None)
         ax.set_title(f"{v} model: 0–{t_show:.3g} s\nlocks: {locks or 'none'}", fontsize=9)
-        fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax,
-                     label="time [s]", shrink=0.7)
-    fig.suptitle("Deployment of the two-panel array: link shapes at 14 equal time steps from "
-                 "the folded start\nto 1 s after the joint-1 lock, and at both lock instants "
-                 "(base ■ at joint 1, dots: joint 2)", fontsize=9)
+        fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=ax, label="time [s]", shrink=0.7)
+    fig.suptitle(title, fontsize=9)
     _save(fig, out / "deployment.png", files)
 
 
-def _plot_energy(plt, result: SolarPanelResult, out: Path, files: list) -> None:
-    fig, axes = plt.subplots(2, 1, figsize=(8, 6.4), sharex=True)
+def _plot_energy(result: SolarPanelResult, out: Path, files: list) -> None:
+    rhos = sorted({pr.run.settings["spectral_radius"] for pr in result.runs.values()})
+    note = ("no physical damping in the model: away from the locks the total energy changes "
+            "only by the integrator's numerical damping" if min(rhos) < 1.0 else
+            "ρ∞ = 1: generalized-α without numerical damping")
+    text = (f"{note} (generalized-α ρ∞ = {', '.join(f'{x:g}' for x in rhos)}; a ρ∞ nearer 1 "
+            "damps less: --spectral-radius)")
+    title = ("Energy (drops at the plastic locks) and angular momentum\n"
+             + "\n".join(textwrap.wrap(text, 110)))
+    fig, axes = new_figure(8, 6.4, 2, 1, sharex=True, left=0.9, top=_title_top(title, 9),
+                           hspace=0.2)
     for v, pr in result.runs.items():
         r = pr.run
         st = _STYLES[v]
@@ -169,25 +182,19 @@ def _plot_energy(plt, result: SolarPanelResult, out: Path, files: list) -> None:
                      ls="-." if v == "flexible" else ":")
         axes[1].plot(r.t, r.angular_momentum, label=v, **st)
     axes[0].set_ylabel("energy [J]")
-    axes[1].set_ylabel("angular momentum about joint 1 [kg m²/s]")
+    axes[1].set_ylabel("angular momentum\nabout joint 1 [kg m²/s]")
     axes[1].set_xlabel("time [s]")
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-    rhos = sorted({pr.run.settings["spectral_radius"] for pr in result.runs.values()})
-    note = ("no physical damping in the model: away from the locks the total energy changes "
-            "only by the integrator's numerical damping" if min(rhos) < 1.0 else
-            "ρ∞ = 1: generalized-α without numerical damping")
-    text = (f"{note} (generalized-α ρ∞ = {', '.join(f'{x:g}' for x in rhos)}; a ρ∞ nearer 1 "
-            "damps less: --spectral-radius)")
-    fig.suptitle("Energy (drops at the plastic locks) and angular momentum\n"
-                 + "\n".join(textwrap.wrap(text, 110)), fontsize=9)
+    fig.suptitle(title, fontsize=9)
     _save(fig, out / "energy.png", files)
 
 
-def _plot_convergence(plt, rows, out: Path, files: list) -> None:
+def _plot_convergence(rows, out: Path, files: list) -> None:
     n = np.array([r.elements for r in rows])
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4))
+    title = "Convergence with elements per link (flexible variant)"
+    fig, axes = new_figure(13, 4, 1, 3, left=0.8, top=_title_top(title, 12), wspace=0.95)
     axes[0].plot(n, [r.t_lock_joint2 or np.nan for r in rows], "o-", label="joint 2")
     axes[0].plot(n, [r.t_lock_joint1 or np.nan for r in rows], "s-", label="joint 1")
     axes[0].set_ylabel("lock time [s]")
@@ -204,28 +211,26 @@ def _plot_convergence(plt, rows, out: Path, files: list) -> None:
     axes[2].set_ylabel("peak strain [µε]")
     for ax in axes:
         ax.set_xscale("log", base=2)
+        # the element counts themselves as plain tick labels (no mathtext powers of 2)
+        ax.set_xticks(n, [str(x) for x in n])
+        ax.minorticks_off()
         ax.set_xlabel("elements per link")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-    fig.suptitle("Convergence with elements per link (flexible variant)")
+    fig.suptitle(title)
     _save(fig, out / "convergence.png", files)
 
 
 def _plots(result: SolarPanelResult, out: Path) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     files: list[Path] = []
-    _plot_rotations(plt, result, out, files)
+    _plot_rotations(result, out, files)
     flex = result.runs.get("flexible")
     if flex is not None:
-        _plot_strains(plt, flex, out, files)
-    _plot_deployment(plt, result, out, files)
-    _plot_energy(plt, result, out, files)
+        _plot_strains(flex, out, files)
+    _plot_deployment(result, out, files)
+    _plot_energy(result, out, files)
     if result.convergence:
-        _plot_convergence(plt, result.convergence, out, files)
+        _plot_convergence(result.convergence, out, files)
     return files
 
 
