@@ -223,7 +223,7 @@ def test_rates_are_time_derivatives():
     # difference error is ~1e-10
     from scipy.spatial.transform import Rotation
 
-    from flexexu.plant.spatial_state import _link_tip_state
+    from flexexu.plant.spatial_state import _link_tip_state, _link_tip_values
 
     rng = np.random.default_rng(1)
     w0, ph0, vh, r0, rt, st = (rng.normal(size=3) for _ in range(6))
@@ -232,9 +232,10 @@ def test_rates_are_time_derivatives():
 
     def state(t):
         a = Rotation.from_rotvec(w0 * t).as_matrix() @ a0
-        hub = (list(ph0 + vh * t), list(vh), a.tolist(), list(w0))
-        return _link_tip_state(ARM_LINK, hub, list(np.r_[r0 + rt * t, s0 + st * t]),
-                               list(np.r_[rt, st]))
+        hub = (list(ph0 + vh * t), list(vh), a.ravel().tolist(), list(w0))
+        values = _link_tip_values(ARM_LINK.length, hub, list(np.r_[r0 + rt * t, s0 + st * t]),
+                                  list(np.r_[rt, st]), 0)
+        return _link_tip_state(np.array(values), 0)
 
     eps = 1e-6
     lo, mid, hi = state(-eps), state(0.0), state(eps)

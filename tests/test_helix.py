@@ -105,6 +105,43 @@ def test_jacobian_and_joint_rates_against_finite_differences():
         assert joint_accelerations(q, qd, a).shape == (3,)
 
 
+def _numpy_task(task: HelixTask, t: float):
+    """(X, Ẋ, Ẍ) of the task written with numpy vectors (the formula of the class docstring)."""
+    phi, dphi, ddphi = task.profile.derivatives(t, 3)
+    e1, e2, e3 = task.frame
+    a = task.start_phase + phi
+    lead = task.pitch / (2.0 * math.pi)
+    radial, tangent = math.cos(a) * e1 + math.sin(a) * e2, -math.sin(a) * e1 + math.cos(a) * e2
+    x = np.asarray(task.center) + task.radius * radial + lead * phi * e3
+    g = task.radius * tangent + lead * e3
+    return x, g * dphi, g * ddphi - task.radius * dphi**2 * radial
+
+
+def test_per_step_reference_equals_the_general_kinematics_to_round_off():
+    # the reference's plain-float path (closed-form 2 × 2 solve) against the numpy path
+    # (inverse_kinematics, np.linalg.solve of the rigid Jacobian): the same equations, so
+    # differences are round-off amplified by cond(J) <= ~10 on this path: bound 1e-12
+    # relative + 1e-12 absolute (rad, rad/s, rad/s²; path rates up to ~10 rad/s²)
+    task = HelixTask(axis=(0.1, 0.2, 1.0), start_time=0.1)  # a tilted helix too
+    for tk in (TASK, task):
+        ref = HelixJointReference(tk)
+        for t in np.linspace(-0.05, 1.25, 67):
+            x, v, a = _numpy_task(tk, float(t))
+            xs, vs, as_ = tk(float(t))
+            np.testing.assert_allclose(np.concatenate([xs, vs, as_]), np.concatenate([x, v, a]),
+                                       rtol=1e-14, atol=1e-14)
+            q = inverse_kinematics(x)
+            qd = joint_rates(q, v)
+            qdd = joint_accelerations(q, qd, a)
+            got = ref(float(t))
+            for mine, theirs in zip(got, (q, qd, qdd)):
+                np.testing.assert_allclose(mine, theirs, rtol=1e-12, atol=1e-12)
+            # one evaluation per time: a second call returns the kept, read-only arrays
+            assert ref(float(t))[0] is got[0] and not got[0].flags.writeable
+            assert ref.tip_reference(float(t))[0] is ref.tip_reference(float(t))[0]
+            np.testing.assert_array_equal(ref.tip_reference(float(t))[1], vs)
+
+
 def test_path_stays_away_from_singularities_as_documented():
     m = singularity_margins()
     # module docstring: |sin θ3| >= 0.83, horizontal reach >= 0.95 m, θ3 in ≈ [−123°, −85°]

@@ -159,9 +159,15 @@ def inverse_kinematics(point, geometry: ArmGeometry | None = None, elbow: str = 
         unknown.
     """
     g = geometry if geometry is not None else ArmGeometry()
-    x, y, z = _vec3("point", point)
+    x, y, z = _vec3("point", point).tolist()
     if elbow not in ("up", "down"):
         raise InputError(f"elbow = {elbow!r} is unknown; allowed: up, down")
+    return np.array(_inverse(x, y, z, g, elbow, point))
+
+
+def _inverse(x: float, y: float, z: float, g: ArmGeometry, elbow: str, point) -> tuple:
+    """(θ1, θ2, θ3) of :func:`inverse_kinematics` as floats (``point`` names the input in
+    the errors)."""
     rho = math.hypot(x, y)
     if rho < 1e-9 * (g.l2 + g.l3):
         raise InputError(f"point = {point!r} lies on the joint-1 axis (shoulder singularity)")
@@ -173,7 +179,7 @@ def inverse_kinematics(point, geometry: ArmGeometry | None = None, elbow: str = 
     t3 = -math.acos(c3) if elbow == "up" else math.acos(c3)
     t2 = math.atan2(h, rho) - math.atan2(g.l3 * math.sin(t3), g.l2 + g.l3 * math.cos(t3))
     t1 = math.atan2(y, x)
-    return np.array([t1, t2, t3])
+    return t1, t2, t3
 
 
 def joint_rates(q, velocity, geometry: ArmGeometry | None = None) -> np.ndarray:
@@ -187,6 +193,39 @@ def joint_accelerations(q, qd, acceleration, geometry: ArmGeometry | None = None
     g = geometry if geometry is not None else ArmGeometry()
     rhs = _vec3("acceleration", acceleration) - _jdot_qdot(q, qd, g)
     return np.linalg.solve(rigid_jacobian(q, g), rhs)
+
+
+def _joint_path(x, v, acc, g: ArmGeometry, elbow: str) -> tuple[tuple, tuple, tuple]:
+    """(q, q̇, q̈) as 3-tuples of floats from the tip's (X, Ẋ, Ẍ) (3-tuples) in closed form.
+
+    q̇1 = (−s1 Ẋx + c1 Ẋy)/ρ (the tangential row of J); (q̇2, q̇3) solve the radial and
+    vertical rows ``[[r2, r3], [z2, z3]]``, det = l2 l3 sin θ3; q̈ the same with Ẍ − J̇ q̇.
+    """
+    t1, t2, t3 = _inverse(x[0], x[1], x[2], g, elbow, x)
+    c1, s1 = math.cos(t1), math.sin(t1)
+    s2, c2 = math.sin(t2), math.cos(t2)
+    s23, c23 = math.sin(t2 + t3), math.cos(t2 + t3)
+    rho = g.l2 * c2 + g.l3 * c23
+    r2, r3 = -g.l2 * s2 - g.l3 * s23, -g.l3 * s23
+    z2, z3 = g.l2 * c2 + g.l3 * c23, g.l3 * c23
+    det = r2 * z3 - r3 * z2
+    if det == 0.0:
+        raise InputError(f"point = {x!r} is at an elbow singularity (sin θ3 = 0)")
+
+    def solve(bx, by, bz):
+        br = c1 * bx + s1 * by
+        return ((c1 * by - s1 * bx) / rho, (br * z3 - r3 * bz) / det, (r2 * bz - z2 * br) / det)
+
+    w1, w2, w3 = solve(*v)
+    w23 = w2 + w3
+    rho_t = -g.l2 * s2 * w2 - g.l3 * s23 * w23
+    rho_tt = -g.l2 * c2 * w2**2 - g.l3 * c23 * w23**2
+    zeta_tt = -g.l2 * s2 * w2**2 - g.l3 * s23 * w23**2
+    # J̇ q̇ (as _jdot_qdot)
+    jx = -c1 * w1**2 * rho - 2.0 * s1 * w1 * rho_t + c1 * rho_tt
+    jy = -s1 * w1**2 * rho + 2.0 * c1 * w1 * rho_t + s1 * rho_tt
+    qdd = solve(acc[0] - jx, acc[1] - jy, acc[2] - zeta_tt)
+    return (t1, t2, t3), (w1, w2, w3), qdd
 
 
 @dataclass(frozen=True)
@@ -275,19 +314,35 @@ class HelixTask:
                                                          + np.sin(a)[..., None] * e2)
                 + (lead * phi)[..., None] * e3)
 
+    @functools.cached_property
+    def _constants(self) -> tuple:
+        """(e1, e2, e3, center) as 3-tuples of floats, R, p/2π and φ0 (for :meth:`components`)."""
+        e1, e2, e3 = (tuple(float(x) for x in e) for e in self.frame)
+        return (e1, e2, e3, tuple(float(x) for x in self.center), float(self.radius),
+                self.pitch / (2.0 * math.pi), float(self.start_phase))
+
+    def components(self, t: float) -> tuple[tuple, tuple, tuple]:
+        """(X, Ẋ, Ẍ) at time t [s] as 3-tuples of floats [m, m/s, m/s²] (:meth:`__call__`
+        without the arrays; plain-float arithmetic, for the per-step reference)."""
+        phi, dphi, ddphi = self.profile.derivatives(float(t), 3)
+        (e1x, e1y, e1z), (e2x, e2y, e2z), (e3x, e3y, e3z), (cx, cy, cz), r, lead, phi0 = \
+            self._constants
+        a = phi0 + phi
+        ca, sa = math.cos(a), math.sin(a)
+        rx, ry, rz = ca * e1x + sa * e2x, ca * e1y + sa * e2y, ca * e1z + sa * e2z
+        tx, ty, tz = -sa * e1x + ca * e2x, -sa * e1y + ca * e2y, -sa * e1z + ca * e2z
+        lp = lead * phi
+        x = (cx + r * rx + lp * e3x, cy + r * ry + lp * e3y, cz + r * rz + lp * e3z)
+        gx, gy, gz = r * tx + lead * e3x, r * ty + lead * e3y, r * tz + lead * e3z
+        v = (gx * dphi, gy * dphi, gz * dphi)
+        cen = r * dphi**2
+        acc = (gx * ddphi - cen * rx, gy * ddphi - cen * ry, gz * ddphi - cen * rz)
+        return x, v, acc
+
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(X, Ẋ, Ẍ) [m, m/s, m/s²] at time t [s] (at rest before and after the move)."""
-        phi, dphi, ddphi = self.profile.derivatives(float(t), 3)
-        e1, e2, e3 = self.frame
-        a = self.start_phase + phi
-        ca, sa = math.cos(a), math.sin(a)
-        lead = self.pitch / (2.0 * math.pi)
-        radial = ca * e1 + sa * e2
-        tangent = -sa * e1 + ca * e2
-        x = np.asarray(self.center) + self.radius * radial + lead * phi * e3
-        v = (self.radius * tangent + lead * e3) * dphi
-        acc = (self.radius * tangent + lead * e3) * ddphi - self.radius * dphi**2 * radial
-        return x, v, acc
+        x, v, acc = self.components(t)
+        return np.array(x), np.array(v), np.array(acc)
 
     def position(self, t: float) -> np.ndarray:
         """X(t) [m]."""
@@ -311,9 +366,16 @@ class HelixTask:
 class HelixJointReference:
     """The desired joint path of a helix task: ``reference(t) -> (q, q̇, q̈)``.
 
-    Closed-form inverse kinematics of the rigid arm at every call (≈ 20 µs), so it can be
-    the ``reference`` of :class:`flexexu.control.laws.ComputedTorqueController`; ``end_time`` is
+    Closed-form inverse kinematics of the rigid arm at every call, in plain floats: the
+    rates and accelerations from the arm's Jacobian in closed form (the tangential row gives
+    q̇1, a 2 × 2 solve in the arm's plane q̇2, q̇3), equal to :func:`inverse_kinematics`,
+    :func:`joint_rates` and :func:`joint_accelerations` to round-off (tests). It can be the
+    ``reference`` of :class:`flexexu.control.laws.ComputedTorqueController`; ``end_time`` is
     the task's end (where the two-stage controller switches).
+
+    The last evaluation is kept: a second call at the same time (the controller and the
+    recorder of one control step) returns the same read-only arrays, and
+    :meth:`tip_reference` the task's (X, Ẋ, Ẍ) of that time.
 
     Parameters
     ----------
@@ -331,13 +393,27 @@ class HelixJointReference:
         self.end_time = task.end_time
         self.start = inverse_kinematics(task.start_point, self.geometry, elbow)
         self.end = inverse_kinematics(task.end_point, self.geometry, elbow)
+        self._last: tuple | None = None
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        x, v, a = self.task(t)
-        q = inverse_kinematics(x, self.geometry, self.elbow)
-        qd = joint_rates(q, v, self.geometry)
-        qdd = joint_accelerations(q, qd, a, self.geometry)
-        return q, qd, qdd
+        return self._evaluate(float(t))[1]
+
+    def tip_reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The task's (X, Ẋ, Ẍ) [m, m/s, m/s²] at time t [s] (read-only arrays; kept with the
+        joint values of the same time)."""
+        return self._evaluate(float(t))[2]
+
+    def _evaluate(self, t: float) -> tuple:
+        last = self._last
+        if last is not None and last[0] == t:
+            return last
+        x, v, acc = self.task.components(t)
+        joints = _joint_path(x, v, acc, self.geometry, self.elbow)
+        out = [np.array(c) for c in (*joints, x, v, acc)]
+        for arr in out:
+            arr.flags.writeable = False
+        self._last = (t, tuple(out[:3]), tuple(out[3:]))
+        return self._last
 
     def sample(self, times) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q, q̇, q̈) at an array of times, each (n, 3)."""

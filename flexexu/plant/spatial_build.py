@@ -19,6 +19,7 @@ the planar plant).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -434,13 +435,25 @@ def _layout(mbs, arm: SpatialArm, h: Arm3DHandles) -> dict:
     else:
         body = h.tip_frames[-1] if last.flexible else h.hubs[-1]
         tool = ("body", index[id(body)], arm.tool.tolist())
+    parents = [-1 if p is None else index[id(p)] for p in h.parents]
+    tips = [mbs.GetNodeODE2Index(lk.nodes[-1]) for lk in h.links]
+    zero = [np.asarray(r, dtype=float) for r in h.joint_zero_rotations]
     return {
         "reference": np.asarray(mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Reference)),
         "hubs": [mbs.GetNodeODE2Index(hb.node) for hb in bodies],
-        "parents": [-1 if p is None else index[id(p)] for p in h.parents],
-        "tips": [mbs.GetNodeODE2Index(lk.nodes[-1]) for lk in h.links],
+        "parents": parents,
+        "tips": tips,
         "tool": tool,
-        "zero_rotations": [np.asarray(r).tolist() for r in h.joint_zero_rotations],
+        "zero_rotations": [r.tolist() for r in zero],
+        # what read_arm_state and set_joint_torques use every step, as plain floats and ints:
+        # (parent body or -1, child body, (R0 column 0, R0 column 1)) per joint
+        "joints": [(p, j, (tuple(map(float, r[:, 0])), tuple(map(float, r[:, 1]))))
+                   for j, (p, r) in enumerate(zip(parents, zero))],
+        # (length, hub body, ODE2 index of the tip node) per flexible link
+        "link_tips": [(float(lk.beam.length), lk.hub, i) for lk, i in zip(h.links, tips)],
+        # per joint: (load number, direction as 3 floats) of each torque load it drives
+        "torque_loads": [tuple((int(load), tuple(map(float, d))) for load, d in loads)
+                         for loads in h.torque_loads],
     }
 
 
@@ -551,15 +564,16 @@ def set_joint_torques(model: Arm3DModel, torques: Sequence[float]) -> None:
     arm: hub 1 for joint 2, link 2's tip frame for joint 3; ground for joint 1). The value is
     held until the next call (zero-order hold).
     """
-    tau = np.asarray(torques, dtype=float).reshape(-1)
+    tau = np.array(torques, dtype=float).reshape(-1)
+    values = tau.tolist()
     n = model.n_joints
-    if tau.shape != (n,) or not np.all(np.isfinite(tau)):
+    if len(values) != n or not all(map(math.isfinite, values)):
         raise InputError(f"torques = {torques!r} must be {n} finite numbers [N m]")
-    mbs = model.mbs
-    for tj, loads in zip(tau, model.handles.torque_loads):
-        for load, direction in loads:
-            mbs.SetLoadParameter(load, "loadVector", list(float(tj) * direction))
-    model.torques = tau.copy()
+    set_load = model.mbs.SetLoadParameter
+    for tj, loads in zip(values, model._layout["torque_loads"]):
+        for load, (d0, d1, d2) in loads:
+            set_load(load, "loadVector", [tj * d0, tj * d1, tj * d2])
+    model.torques = tau
 
 
 @dataclass(frozen=True)

@@ -33,10 +33,16 @@ def _exu():
     return exu, None
 
 
+_CONFIGURATIONS: dict = {}
+
+
 def _config(configuration: str):
-    exu, _ = _exu()
-    names = {"current": exu.ConfigurationType.Current, "initial": exu.ConfigurationType.Initial,
-             "start_of_step": exu.ConfigurationType.StartOfStep}
+    names = _CONFIGURATIONS
+    if not names:
+        exu, _ = _exu()
+        names.update(current=exu.ConfigurationType.Current,
+                     initial=exu.ConfigurationType.Initial,
+                     start_of_step=exu.ConfigurationType.StartOfStep)
     if configuration not in names:
         raise InputError(f"configuration = {configuration!r} is unknown; allowed: "
                          f"{', '.join(names)}")
@@ -61,102 +67,110 @@ def _node_coordinates(mbs, link: CableLinkHandles, index: int, cfg):
     return q, qt
 
 
-def _mtv(m, x):
-    """mᵀ x for a 3×3 nested list m and a 3-list x (plain floats: ~10× faster than numpy)."""
-    return [m[0][0] * x[0] + m[1][0] * x[1] + m[2][0] * x[2],
-            m[0][1] * x[0] + m[1][1] * x[1] + m[2][1] * x[2],
-            m[0][2] * x[0] + m[1][2] * x[1] + m[2][2] * x[2]]
-
-
-def _lcross(a, b):
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-
-
-def _link_tip_state(beam, hub_kin, tip_q, tip_qt) -> LinkTipState:
-    ph, vh, a, w = hub_kin
-    r, rs = tip_q[:3], tip_q[3:]
-    rt, rst = tip_qt[:3], tip_qt[3:]
-    d = [r[0] - ph[0], r[1] - ph[1], r[2] - ph[2]]
-    wd = _lcross(w, d)
-    u = _mtv(a, d)
-    u[0] -= beam.length
-    ut = _mtv(a, [rt[0] - vh[0] - wd[0], rt[1] - vh[1] - wd[1], rt[2] - vh[2] - wd[2]])
-    wr = _lcross(w, rs)
-    s = _mtv(a, rs)
-    st = _mtv(a, [rst[0] - wr[0], rst[1] - wr[1], rst[2] - wr[2]])
-    sx2 = s[0] * s[0]
-    slope = np.array([s[1] / s[0], s[2] / s[0]])
-    slope_t = np.array([(st[1] * s[0] - s[1] * st[0]) / sx2, (st[2] * s[0] - s[2] * st[0]) / sx2])
-    hxy2 = sx2 + s[1] * s[1]
-    hxy = math.sqrt(hxy2)
-    phi_z = math.atan2(s[1], s[0])
-    phi_z_t = (s[0] * st[1] - s[1] * st[0]) / hxy2
-    hxy_t = (s[0] * st[0] + s[1] * st[1]) / hxy
-    phi_y = -math.atan2(s[2], hxy)
-    phi_y_t = -(hxy * st[2] - s[2] * hxy_t) / (hxy2 + s[2] * s[2])
-    return LinkTipState(
-        deflection=np.array(u[1:]), deflection_rate=np.array(ut[1:]), axial=float(u[0]),
-        slope=slope, slope_rate=slope_t, rotation=np.array([phi_z, phi_y]),
-        rotation_rate=np.array([phi_z_t, phi_y_t]),
-    )
-
-
-def _relative_angle(a_parent, r_zero, a_child) -> float:
-    """Angle about z of (A_parent·R0)ᵀ·A_child (nested lists / arrays)."""
-    b0 = [sum(a_parent[i][k] * r_zero[k][0] for k in range(3)) for i in range(3)]
-    b1 = [sum(a_parent[i][k] * r_zero[k][1] for k in range(3)) for i in range(3)]
-    c0 = [a_child[0][0], a_child[1][0], a_child[2][0]]
-    return math.atan2(b1[0] * c0[0] + b1[1] * c0[1] + b1[2] * c0[2],
-                      b0[0] * c0[0] + b0[1] * c0[1] + b0[2] * c0[2])
-
-
-def _ep_kinematics(q, v, start):
-    """Position, velocity, rotation matrix (nested list) and global angular velocity of an
-    Euler-parameter node from the total coordinate lists."""
-    pos = q[start:start + 3]
-    vel = v[start:start + 3]
-    p0, p1, p2, p3 = q[start + 3:start + 7]
-    d0, d1, d2, d3 = v[start + 3:start + 7]
-    rot = [
-        [p0 * p0 + p1 * p1 - p2 * p2 - p3 * p3, 2 * (p1 * p2 - p0 * p3), 2 * (p1 * p3 + p0 * p2)],
-        [2 * (p1 * p2 + p0 * p3), p0 * p0 - p1 * p1 + p2 * p2 - p3 * p3, 2 * (p2 * p3 - p0 * p1)],
-        [2 * (p1 * p3 - p0 * p2), 2 * (p2 * p3 + p0 * p1), p0 * p0 - p1 * p1 - p2 * p2 + p3 * p3],
-    ]
-    omega = [2.0 * (-p1 * d0 + p0 * d1 - p3 * d2 + p2 * d3),
+def _ep_frame(q, v, i):
+    """Position, velocity, rotation matrix (9 floats, row-major) and global angular velocity
+    (3 floats) of the Euler-parameter node whose coordinates start at ``i`` in the total
+    coordinate lists ``q`` and ``v`` (plain floats: a few µs per body)."""
+    p0, p1, p2, p3 = q[i + 3], q[i + 4], q[i + 5], q[i + 6]
+    d0, d1, d2, d3 = v[i + 3], v[i + 4], v[i + 5], v[i + 6]
+    rot = (p0 * p0 + p1 * p1 - p2 * p2 - p3 * p3, 2 * (p1 * p2 - p0 * p3), 2 * (p1 * p3 + p0 * p2),
+           2 * (p1 * p2 + p0 * p3), p0 * p0 - p1 * p1 + p2 * p2 - p3 * p3, 2 * (p2 * p3 - p0 * p1),
+           2 * (p1 * p3 - p0 * p2), 2 * (p2 * p3 + p0 * p1), p0 * p0 - p1 * p1 - p2 * p2 + p3 * p3)
+    omega = (2.0 * (-p1 * d0 + p0 * d1 - p3 * d2 + p2 * d3),
              2.0 * (-p2 * d0 + p3 * d1 + p0 * d2 - p1 * d3),
-             2.0 * (-p3 * d0 - p2 * d1 + p1 * d2 + p0 * d3)]
-    return pos, vel, rot, omega
+             2.0 * (-p3 * d0 - p2 * d1 + p1 * d2 + p0 * d3))
+    return (q[i], q[i + 1], q[i + 2]), (v[i], v[i + 1], v[i + 2]), rot, omega
 
 
-def _axis_rate(w_child, w_parent, rot_child) -> float:
-    return ((w_child[0] - w_parent[0]) * rot_child[0][2] + (w_child[1] - w_parent[1])
-            * rot_child[1][2] + (w_child[2] - w_parent[2]) * rot_child[2][2])
+_GROUND = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+           (0.0, 0.0, 0.0))
 
 
-_EYE_LIST = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
-_ZERO_LIST = [0.0, 0.0, 0.0]
+def _joint_angle_rate(parent, r_zero, child) -> tuple[float, float]:
+    """Angle about z of (A_parent·R0)ᵀ·A_child and the rate (ω_child − ω_parent)·z_child.
+
+    ``r_zero`` is (first column, second column) of R0 as 3-tuples."""
+    a, w = parent[2], parent[3]
+    c, wc = child[2], child[3]
+    # m = A_parentᵀ · (first column of A_child)
+    m0 = a[0] * c[0] + a[3] * c[3] + a[6] * c[6]
+    m1 = a[1] * c[0] + a[4] * c[3] + a[7] * c[6]
+    m2 = a[2] * c[0] + a[5] * c[3] + a[8] * c[6]
+    r0, r1 = r_zero
+    angle = math.atan2(r1[0] * m0 + r1[1] * m1 + r1[2] * m2, r0[0] * m0 + r0[1] * m1 + r0[2] * m2)
+    rate = (wc[0] - w[0]) * c[2] + (wc[1] - w[1]) * c[5] + (wc[2] - w[2]) * c[8]
+    return angle, rate
 
 
-def _tool_kinematics(tool, q, v, kin):
-    """Tool point position and velocity (plain lists) from the layout's tool entry."""
+def _link_tip_values(length: float, hub, q, v, i) -> tuple:
+    """Elastic tip state of a cable whose tip node's coordinates (r, r′) start at ``i``, as
+    13 floats in the order of ``_LINK_FIELDS`` (u_y, u_z, s_y/s_x, s_z/s_x, their rates,
+    φz, φy, their rates, u_x)."""
+    ph, vh, a, w = hub
+    d0, d1, d2 = q[i] - ph[0], q[i + 1] - ph[1], q[i + 2] - ph[2]
+    rs0, rs1, rs2 = q[i + 3], q[i + 4], q[i + 5]
+    w0, w1, w2 = w
+    # ṙ − v_h − ω × d and ṙ′ − ω × r′ in the base frame
+    e0 = v[i] - vh[0] - (w1 * d2 - w2 * d1)
+    e1 = v[i + 1] - vh[1] - (w2 * d0 - w0 * d2)
+    e2 = v[i + 2] - vh[2] - (w0 * d1 - w1 * d0)
+    f0 = v[i + 3] - (w1 * rs2 - w2 * rs1)
+    f1 = v[i + 4] - (w2 * rs0 - w0 * rs2)
+    f2 = v[i + 5] - (w0 * rs1 - w1 * rs0)
+    a0, a1, a2, a3, a4, a5, a6, a7, a8 = a
+    s0 = a0 * rs0 + a3 * rs1 + a6 * rs2
+    s1 = a1 * rs0 + a4 * rs1 + a7 * rs2
+    s2 = a2 * rs0 + a5 * rs1 + a8 * rs2
+    st0 = a0 * f0 + a3 * f1 + a6 * f2
+    st1 = a1 * f0 + a4 * f1 + a7 * f2
+    st2 = a2 * f0 + a5 * f1 + a8 * f2
+    sx2 = s0 * s0
+    hxy2 = sx2 + s1 * s1
+    hxy = math.sqrt(hxy2)
+    hxy_t = (s0 * st0 + s1 * st1) / hxy
+    return (a1 * d0 + a4 * d1 + a7 * d2, a2 * d0 + a5 * d1 + a8 * d2,
+            s1 / s0, s2 / s0,
+            a1 * e0 + a4 * e1 + a7 * e2, a2 * e0 + a5 * e1 + a8 * e2,
+            (st1 * s0 - s1 * st0) / sx2, (st2 * s0 - s2 * st0) / sx2,
+            math.atan2(s1, s0), -math.atan2(s2, hxy),
+            (s0 * st1 - s1 * st0) / hxy2, -(hxy * st2 - s2 * hxy_t) / (hxy2 + s2 * s2),
+            a0 * d0 + a3 * d1 + a6 * d2 - length)
+
+
+_LINK_SIZE = 13
+
+
+def _link_tip_state(flat: np.ndarray, o: int) -> LinkTipState:
+    """The :class:`LinkTipState` whose 13 values start at ``flat[o]`` (views of ``flat``)."""
+    return LinkTipState(flat[o:o + 2], flat[o + 4:o + 6], float(flat[o + 12]), flat[o + 2:o + 4],
+                        flat[o + 6:o + 8], flat[o + 8:o + 10], flat[o + 10:o + 12])
+
+
+def _tool_kinematics(tool, q, v, frames):
+    """Tool point position and velocity (3-tuples) from the layout's tool entry."""
     if tool[0] == "node":
         i = tool[1]
-        return q[i:i + 3], v[i:i + 3]
-    pos, vel, rot, omega = kin[tool[1]]
-    offset = tool[2]
-    if not any(offset):
+        return (q[i], q[i + 1], q[i + 2]), (v[i], v[i + 1], v[i + 2])
+    pos, vel, a, w = frames[tool[1]]
+    o0, o1, o2 = tool[2]
+    if not (o0 or o1 or o2):
         return pos, vel
-    d = [sum(rot[i][k] * offset[k] for k in range(3)) for i in range(3)]
-    wd = _lcross(omega, d)
-    return ([pos[i] + d[i] for i in range(3)], [vel[i] + wd[i] for i in range(3)])
+    d0 = a[0] * o0 + a[1] * o1 + a[2] * o2
+    d1 = a[3] * o0 + a[4] * o1 + a[5] * o2
+    d2 = a[6] * o0 + a[7] * o1 + a[8] * o2
+    return ((pos[0] + d0, pos[1] + d1, pos[2] + d2),
+            (vel[0] + w[1] * d2 - w[2] * d1, vel[1] + w[2] * d0 - w[0] * d2,
+             vel[2] + w[0] * d1 - w[1] * d0))
 
 
-def read_arm_state(model: Arm3DModel, configuration: str = "current") -> ArmState:
+def read_arm_state(model: Arm3DModel, configuration: str = "current",
+                   time: float | None = None) -> ArmState:
     """Measured state of the chain (the arm).
 
-    Reads the system's coordinate vectors once (two calls into Exudyn) and evaluates the
-    kinematics in plain Python (fast enough for every time step); tests check it against
-    Exudyn's node outputs.
+    Reads the system's ODE2 coordinate vector and its rates once (two calls into Exudyn) and
+    evaluates the kinematics in plain Python floats with the coordinate indices the builder
+    stored (fast enough for every time step: the 3R arm in a few tens of µs); tests check
+    it against Exudyn's node and joint outputs.
 
     Parameters
     ----------
@@ -164,40 +178,38 @@ def read_arm_state(model: Arm3DModel, configuration: str = "current") -> ArmStat
     configuration : {"current", "initial", "start_of_step"}
         Which Exudyn configuration to read. Inside a PreStep function "current" is the state
         at the start of the coming step.
+    time : float, optional
+        The time stamp of the returned state [s] (default: Exudyn's time of that
+        configuration, 0 for "initial"); a PreStep hook passes the step's start time.
 
     Returns
     -------
     ArmState
     """
-    exu, _ = _exu()
+    mbs, lay = model.mbs, model._layout
     cfg = _config(configuration)
-    mbs, h, lay = model.mbs, model.handles, model._layout
     sd = mbs.systemData
-    q = (np.asarray(sd.GetODE2Coordinates(cfg)) + lay["reference"]).tolist()
-    v = np.asarray(sd.GetODE2Coordinates_t(cfg)).tolist()
-    kin = [_ep_kinematics(q, v, i) for i in lay["hubs"]]
-    r0 = lay["zero_rotations"]
-    angles, rates = [], []
-    for j, p in enumerate(lay["parents"]):
-        child = kin[j]
-        if p < 0:
-            angles.append(_relative_angle(_EYE_LIST, r0[j], child[2]))
-            rates.append(_axis_rate(child[3], _ZERO_LIST, child[2]))
-        else:
-            angles.append(_relative_angle(kin[p][2], r0[j], child[2]))
-            rates.append(_axis_rate(child[3], kin[p][3], child[2]))
-    links = tuple(_link_tip_state(lk.beam, kin[lk.hub], q[i:i + 6], v[i:i + 6])
-                  for lk, i in zip(h.links, lay["tips"]))
-    tip, tip_v = _tool_kinematics(lay["tool"], q, v, kin)
-    t = sd.GetTime(cfg) if cfg != exu.ConfigurationType.Initial else 0.0
-    return ArmState(
-        time=float(t),
-        joint_angles=np.array(angles),
-        joint_rates=np.array(rates),
-        tip_position=np.array(tip),
-        tip_velocity=np.array(tip_v),
-        links=links,
-    )
+    q = (sd.GetODE2Coordinates(cfg) + lay["reference"]).tolist()
+    v = sd.GetODE2Coordinates_t(cfg).tolist()
+    frames = [_ep_frame(q, v, i) for i in lay["hubs"]]
+    frames.append(_GROUND)  # parent index −1: the base frame
+    joints = [_joint_angle_rate(frames[p], r_zero, frames[c]) for p, c, r_zero in lay["joints"]]
+    tip, tip_v = _tool_kinematics(lay["tool"], q, v, frames)
+    # every value in one array (one allocation); the state's arrays are views of it
+    values = [a for a, _ in joints] + [r for _, r in joints]
+    values += tip
+    values += tip_v
+    for length, hub, i in lay["link_tips"]:
+        values += _link_tip_values(length, frames[hub], q, v, i)
+    flat = np.array(values)
+    n = len(joints)
+    o = 2 * n + 6
+    if time is None:
+        time = 0.0 if configuration == "initial" else sd.GetTime(cfg)
+    return ArmState(float(time), flat[:n], flat[n:2 * n], flat[2 * n:2 * n + 3],
+                    flat[2 * n + 3:o],
+                    tuple(_link_tip_state(flat, o + _LINK_SIZE * k)
+                          for k in range(len(lay["link_tips"]))))
 
 
 # --------------------------------------------------------------------------------------------

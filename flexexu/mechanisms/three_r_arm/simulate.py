@@ -126,15 +126,15 @@ def _simulate(setup, error, task, stage2, stage2_velocity, end_time, record_ever
     t_wall = time.perf_counter()
 
     def record(t, state, tau):
-        q, qd, _ = ref(t)
-        x, xd, _ = task(t)
-        rows.append((t, state, q, qd, x, xd, np.asarray(tau, dtype=float).copy(),
+        q, qd, _ = ref(t)  # kept by the reference: one evaluation per step
+        x, xd, _ = ref.tip_reference(t)
+        rows.append((t, state, q, qd, x, xd, np.array(tau, dtype=float),
                      1 if t < task.end_time else 2))
 
     def law(t, state):
         counter["t_last"] = t
         tau = np.asarray(controller(measure(t, state)), dtype=float)
-        x_err = float(np.linalg.norm(state.tip_position - task(t)[0]))
+        x_err = math.dist(state.tip_position.tolist(), ref.tip_reference(t)[0].tolist())
         if counter["k"] % record_every == 0:
             record(t, state, tau)
         counter["k"] += 1
