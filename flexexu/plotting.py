@@ -83,9 +83,11 @@ def new_figure(width: float, height: float, nrows: int = 1, ncols: int = 1, *,
 def save_png(fig, path: str | Path, dpi: int = DPI) -> Path:
     """Write ``fig`` as a PNG file at ``dpi`` and return its path.
 
-    zlib level 1: about a third of the encoding time of the default level 6 for files about
-    1.5 times larger. A figure from :func:`new_figure` needs no closing; one made with
-    :mod:`matplotlib.pyplot` still has to be closed by its caller.
+    Text is rendered without font hinting, which halves the cost of laying out and rendering
+    each glyph in matplotlib's FreeType text path (the bulk of drawing a labelled figure) at no
+    visible loss at this resolution. zlib level 1: about a third of the encoding time of the
+    default level 6 for files about 1.5 times larger. A figure from :func:`new_figure` needs no
+    closing; one made with :mod:`matplotlib.pyplot` still has to be closed by its caller.
 
     Parameters
     ----------
@@ -101,9 +103,12 @@ def save_png(fig, path: str | Path, dpi: int = DPI) -> Path:
     Path
         The written file.
     """
+    from matplotlib import rc_context
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi, pil_kwargs={"compress_level": 1})
+    with rc_context({"text.hinting": "no_hinting"}):
+        fig.savefig(path, dpi=dpi, pil_kwargs={"compress_level": 1})
     return path
 
 

@@ -122,6 +122,7 @@ def _plot_strains(flex, out: Path, files: list) -> None:
 def _plot_deployment(result: SolarPanelResult, out: Path, files: list) -> None:
     from matplotlib import colormaps
     from matplotlib.cm import ScalarMappable
+    from matplotlib.collections import LineCollection
     from matplotlib.colors import Normalize
 
     n = len(result.runs)
@@ -141,11 +142,16 @@ def _plot_deployment(result: SolarPanelResult, out: Path, files: list) -> None:
         times += [x for x in (pr.t_lock_joint2, pr.t_lock_joint1) if x is not None]
         norm = Normalize(0.0, t_show)
         samples = [int(min(np.searchsorted(t, tk), t.size - 1)) for tk in sorted(times)]
+        # one collection of all snapshot shapes and one of the joint-2 dots (2 artists, not
+        # 3 per snapshot), each coloured by its time
+        segments, seg_times = [], []
         for i, shapes in zip(samples, link_shapes(pr, samples)):
-            c = cmap(norm(t[i]))
-            for shape in shapes:
-                ax.plot(shape[:, 0], shape[:, 1], color=c, lw=1.2)
-            ax.plot(*pr.run.tip_positions[i, 0], "o", color=c, ms=3)
+            segments += [shape[:, :2] for shape in shapes]
+            seg_times += [t[i]] * len(shapes)
+        ax.add_collection(LineCollection(segments, colors=cmap(norm(np.array(seg_times))),
+                                         linewidths=1.2))
+        ax.scatter(*pr.run.tip_positions[samples, 0].T, s=9, c=cmap(norm(t[samples])),
+                   zorder=3)
         ax.plot([0], [0], "ks", ms=6)
         ax.set_aspect("equal")
         ax.grid(alpha=0.3)
