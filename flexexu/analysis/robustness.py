@@ -116,6 +116,7 @@ __all__ = [
     "hold_growth",
     "make_controller",
     "simulation_sweep",
+    "start_sweep_workers",
     "stiffness_sweep",
 ]
 
@@ -634,6 +635,22 @@ def hold_growth(parameters: dict) -> GrowthResult:
     return GrowthResult(kf, mf, rate, diverged, float(t[-1]) if t.size else 0.0, env, centres)
 
 
+#: Modules the fork server of :func:`simulation_sweep` imports before it forks the workers:
+#: :mod:`flexexu.analysis.sweep_warmup` imports what :func:`hold_growth` uses and runs one short
+#: hold, so no worker pays the first-case costs (imports, compiled controller terms).
+SWEEP_WORKER_MODULES = ("flexexu.analysis.sweep_warmup",)
+
+
+def start_sweep_workers(wait: bool = False) -> None:
+    """Start the fork server of :func:`simulation_sweep` now, in the background (it imports and
+    warms up while this process goes on; with ``wait``, return when it is ready): call it
+    early in a script that sweeps later, so the first sweep's worker start-up overlaps with
+    other work. Later sweeps of this process reuse the same fork server."""
+    from flexexu.plant.spatial_run import start_worker_server
+
+    start_worker_server(SWEEP_WORKER_MODULES, wait=wait)
+
+
 def simulation_sweep(stiffness_factors, mass_factor: float = 1.0, processes: int = 2,
                      use_mpi: bool = False, **function_data) -> list[GrowthResult]:
     """:func:`hold_growth` for several stiffness factors in parallel worker processes.
@@ -645,7 +662,9 @@ def simulation_sweep(stiffness_factors, mass_factor: float = 1.0, processes: int
     mass_factor : float
         Its mass factor.
     processes : int
-        Worker processes (multiprocessing on this machine), >= 1; 1 runs serially.
+        Processes computing cases on this machine, >= 1, this one included (it runs cases
+        while the workers start: :func:`flexexu.plant.spatial.parameter_variation`); 1 runs
+        serially.
     use_mpi : bool
         Use mpi4py's MPIPoolExecutor (launch with ``mpiexec -n N python -m mpi4py.futures
         script.py``; module docstring).
@@ -661,14 +680,8 @@ def simulation_sweep(stiffness_factors, mass_factor: float = 1.0, processes: int
 
     factors = [require_positive("stiffness_factors[i]", f) for f in stiffness_factors]
     data = dict(function_data, mass_factor=float(mass_factor))
-    if processes > 1 and not use_mpi:
-        import multiprocessing
-
-        # the fork server imports this module (numpy, Exudyn, the models) once and forks
-        # every worker from it: workers start in milliseconds instead of paying the imports
-        # each (it has run no BLAS, so the fork copies no thread state)
-        multiprocessing.set_forkserver_preload([__name__])
     values = parameter_variation(hold_growth, {"stiffness_factor": list(factors)},
-                                 processes=processes, use_mpi=use_mpi, function_data=data)
+                                 processes=processes, use_mpi=use_mpi, function_data=data,
+                                 preload=SWEEP_WORKER_MODULES)
     by_factor = {v.stiffness_factor: v for v in values}
     return [by_factor[float(f)] for f in factors]

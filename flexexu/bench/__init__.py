@@ -21,8 +21,9 @@ other processes load the machine) of the groups of :data:`GROUPS`:
 * ``controller`` — one evaluation of the model-based controller terms (``M, C, G, K``, ``α, β``
   and the stage-I law) on the in-house Lagrangian model of the 3R arm, µs per call;
 * ``inhouse`` — the same mechanisms on the in-house Lagrangian simulator beside Exudyn;
-* ``sweep`` — the robustness sweep serially and in two worker processes (wall speed-up; run
-  only when asked for in quick mode: it needs an otherwise idle machine).
+* ``sweep`` — the robustness sweep of several model errors in one process and in two (wall
+  speed-up, beside the load average and the speed-up that load leaves possible: it needs an
+  otherwise idle machine).
 
 The performance targets (:data:`TARGETS`) are reported as met / MISSED on the wall-time median
 (or wall ratio), with the CPU-time verdict beside it — the one to read on a shared machine. Measured numbers live in the benchmark's output, not here.
@@ -108,8 +109,9 @@ def run_benchmarks(
     repeats : int, optional
         Repeats per case (median reported); default 3, 1 with ``quick``.
     quick : bool
-        Short runs (array 3.2 s, models 1–1.2 s), one repeat, 2 and 8 elements; the array
-        target is then judged on the time scaled to 10 s (indicative only).
+        Short runs (array 3.2 s, models 1–1.2 s, a smaller sweep), one repeat, 2 and 8
+        elements; the array's default-profile row with 8 elements still runs its 10 s (the
+        other profiles' targets are judged on the time scaled to 10 s, indicative only).
     groups : sequence of str, optional
         Subset of :data:`GROUPS` (default all).
     elements : sequence of int, optional
@@ -129,9 +131,7 @@ def run_benchmarks(
     """
     wall0 = time.perf_counter()
     say = progress or (lambda msg: None)
-    if groups is None:  # the sweep group needs an idle machine and minutes: only on request
-        groups = tuple(g for g in GROUPS if g != "sweep") if quick else GROUPS
-    groups = tuple(groups)
+    groups = tuple(GROUPS if groups is None else groups)
     for g in groups:
         if g not in GROUPS:
             raise InputError(f"group {g!r} is unknown; allowed: {', '.join(GROUPS)}")
@@ -161,10 +161,13 @@ def run_benchmarks(
         "peer_end_time": QUICK_ARRAY_END_TIME if quick else 10.0,
         "memory_elements": None if quick else 32,
         "arm_end_time": 1.2 if quick else 2.0,
+        # (elements, profile) of the array rows that run the full 10 s also in quick mode
+        "array_full_time_rows": ((8, "model"),) if quick and array_end_time is None else (),
     }
     say(f"expected duration: about {expected_duration(opts):.0f} s on an idle 2-core machine "
         "(longer when it is loaded)")
     machine = _machine()
+    machine["bytecode"] = _compile_bytecode()
     _warm_imports()
     rows = []
     if "peer" in groups:
@@ -203,6 +206,22 @@ def expected_duration(opts: dict) -> float:
         per = quick if opts["quick"] else full
         total += per * (opts["repeats"] if g not in ("controller", "sweep") else 1)
     return total
+
+
+def _compile_bytecode() -> str:
+    """Compile flexexu's bytecode cache, as ``pip install`` does for a wheel: in a source
+    checkout run with ``PYTHONDONTWRITEBYTECODE`` set, every child process of the peer group
+    would otherwise recompile the ~60 modules it imports (~0.1 s CPU each time), a cost no
+    installed copy has. Returns what was done (reported with the machine)."""
+    import compileall
+    from pathlib import Path
+
+    package = Path(__file__).resolve().parents[1]
+    try:
+        ok = compileall.compile_dir(str(package), quiet=2, workers=1)
+    except OSError as exc:  # read-only installation: it has its bytecode from pip
+        return f"not compiled ({exc.__class__.__name__})"
+    return f"compiled ({package})" if ok else "compiled with errors"
 
 
 def _warm_imports() -> None:

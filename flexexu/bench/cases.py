@@ -7,6 +7,7 @@ import inspect
 import math
 
 from flexexu.bench.rows import (
+    ARRAY_END_TIME,
     BenchRow,
     _failed,
     _jsonable,
@@ -98,14 +99,18 @@ def _bench_array(opts, progress) -> list:
             rtol = info["relative_tolerance"] if prof.relative_tolerance is None else \
                 prof.relative_tolerance
 
-            def run(chain=chain, step=step, rtol=rtol):
-                return simulate(chain, t_end, step=step, relative_tolerance=rtol,
+            # the target row runs its full 10 s also in quick mode (one solve, ~1 s CPU)
+            t_row = max(t_end, ARRAY_END_TIME) if (ne, prof.name) in opts.get(
+                "array_full_time_rows", ()) else t_end
+
+            def run(chain=chain, step=step, rtol=rtol, t_row=t_row):
+                return simulate(chain, t_row, step=step, relative_tolerance=rtol,
                                 spectral_radius=info["spectral_radius"],
                                 output_interval=info["output_interval"])
 
             try:
                 row, _ = _sim_row("array", f"flexible-{ne}-{prof.name}", run, opts["repeats"],
-                                    t_end, {"variant": "flexible", "elements": ne, "EA": ea,
+                                    t_row, {"variant": "flexible", "elements": ne, "EA": ea,
                                             "chain": source, "profile": prof.name},
                                     note=prof.description)
             except (InputError, SolverError) as exc:  # reported; the suite goes on
@@ -114,7 +119,7 @@ def _bench_array(opts, progress) -> list:
             locks = row.results["lock_times"]
             if prof.name == "model":
                 model_locks = locks
-            elif model_locks:
+            elif model_locks:  # (lock times do not depend on the end time past both locks)
                 row.results["dt_lock_vs_model_ms"] = {
                     k: 1e3 * (locks[k] - model_locks[k]) for k in locks if k in model_locks}
             rows.append(row)
@@ -269,7 +274,8 @@ def _bench_inhouse(opts, progress) -> list:
     factory, info, source = _array_setup()
     t_end = opts["inhouse_array_end_time"]
     h = info["step"]
-    for ne in [n for n in opts["elements"] if n <= 8]:
+    # the Hermite-FEM twin costs ~13 s CPU per simulated second with 8 elements: quick runs 2
+    for ne in [n for n in opts["elements"] if n <= (2 if opts["quick"] else 8)]:
         chain = _without_locks(factory(ne))
         model = _lagrange_array(chain, ne)
         q0 = np.zeros(model.n)

@@ -213,27 +213,70 @@ def bench_arm_peer(opts: dict, progress) -> list:
     return rows
 
 
-def bench_sweep(opts: dict, progress) -> list:
-    """The robustness sweep (:func:`flexexu.analysis.robustness.simulation_sweep`, four
-    stiffness factors) serially and in two worker processes: wall-time speed-up, with the
-    machine's load average beside it (a loaded machine cannot show the speed-up of 2 cores)."""
-    from flexexu.analysis.robustness import simulation_sweep
+#: Stiffness factors k̂/k of the bench's robustness sweep (full, quick): model errors from 30 %
+#: low to 40 % high, the cases of a realistic robustness study (each a 3R-arm hold on the
+#: Exudyn plant, about 1 s CPU at the full duration).
+SWEEP_FACTORS = ((0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4), (0.8, 0.9, 1.1, 1.25))
+SWEEP_DURATION = (1.5, 1.0)  # simulated seconds of each case [s] (full, quick)
 
-    factors = (0.8, 0.9, 1.0, 1.1, 1.25, 1.5) if not opts["quick"] else (1.0, 1.25)
-    duration = 1.0 if not opts["quick"] else 0.3
-    rows, walls = [], {}
+
+def ideal_speedup(processes: int, cores: int, other_load: float) -> float:
+    """Wall speed-up of ``processes`` CPU-bound processes over one when ``other_load``
+    runnable processes of other users share the ``cores`` (fair scheduling):
+    ``min(p, p c / (L + p)) / min(1, c / (L + 1))``."""
+    def share(n: int) -> float:  # cores' worth of CPU that n processes get
+        return min(float(n), n * cores / (other_load + n))
+
+    return share(processes) / share(1)
+
+
+def bench_sweep(opts: dict, progress) -> list:
+    """The robustness sweep (:func:`flexexu.analysis.robustness.simulation_sweep`, the model
+    errors of :data:`SWEEP_FACTORS`) in one process and in two (this one and a worker): the
+    wall-time speed-up, with the machine's load average and the speed-up the load leaves
+    possible (:func:`ideal_speedup`) beside it.
+
+    As a study that sweeps would, the bench starts the workers' fork server first
+    (:func:`~flexexu.analysis.robustness.start_sweep_workers`; its start-up — a fresh
+    interpreter importing numpy, scipy, Exudyn and the models and running one short hold — is
+    timed and reported as ``worker_startup_s``) and warms this process with one short case, so
+    both timed sweeps start warm; a first sweep without that overlaps the start-up with its
+    own cases (:func:`flexexu.plant.spatial.parameter_variation`)."""
+    from flexexu.analysis.robustness import hold_growth, simulation_sweep, start_sweep_workers
+
+    quick = bool(opts["quick"])
+    factors, duration = SWEEP_FACTORS[quick], SWEEP_DURATION[quick]
+    progress("sweep: starting the worker fork server")
+    w0 = time.perf_counter()
+    start_sweep_workers(wait=True)
+    startup = time.perf_counter() - w0
+    hold_growth({"stiffness_factor": 1.0, "duration": 0.02})  # warm-up, not timed
+    rows, walls, outcomes = [], {}, {}
+    cores = os.cpu_count() or 1
     for processes in (1, 2):
-        progress(f"sweep: simulation_sweep of {len(factors)} cases, {processes} process(es)")
-        w0, c0 = time.perf_counter(), time.process_time()
+        progress(f"sweep: simulation_sweep of {len(factors)} cases x {duration:g} s, "
+                 f"{processes} process(es)")
         load0 = os.getloadavg()[0]
-        simulation_sweep(factors, processes=processes, duration=duration)
+        w0, c0 = time.perf_counter(), time.process_time()
+        result = simulation_sweep(factors, processes=processes, duration=duration)
         walls[processes] = time.perf_counter() - w0
+        cpu = time.process_time() - c0
+        outcomes[processes] = [repr((r.stiffness_factor, r.growth_rate, r.diverged, r.end_time))
+                               for r in result]  # repr: equal bits, NaN equal to NaN
+        # the bench itself counts in the load average: the others' load is what is beyond it
+        other = max(load0 - 1.0, 0.0)
         rows.append(BenchRow(
             "sweep", f"robustness-{processes}", "exudyn", simulated_time=duration * len(factors),
-            wall=walls[processes], cpu=time.process_time() - c0 if processes == 1 else None,
-            wall_runs=[walls[processes]], settings={"processes": processes,
-                                                    "cases": len(factors), "duration": duration},
-            results={"load_average": [load0, os.getloadavg()[0]]},
-            note="simulation_sweep (concurrent.futures, forkserver workers)"))
-    rows[-1].results["speedup_wall"] = walls[1] / walls[2]
+            wall=walls[processes], cpu=cpu, wall_runs=[walls[processes]], cpu_runs=[cpu],
+            settings={"processes": processes, "cases": len(factors), "duration": duration,
+                      "stiffness_factors": list(factors)},
+            results={"load_average": [load0, os.getloadavg()[0]],
+                     "ideal_speedup_given_load": ideal_speedup(2, cores, other)},
+            note="simulation_sweep: this process and one worker (forked from the warm fork "
+                 "server) share the cases" if processes > 1 else "simulation_sweep, serial"))
+    par = rows[-1].results
+    par["speedup_wall"] = walls[1] / walls[2]
+    par["speedup_vs_ideal"] = par["speedup_wall"] / par["ideal_speedup_given_load"]
+    par["same_results_as_serial"] = outcomes[1] == outcomes[2]
+    par["worker_startup_s"] = startup
     return rows

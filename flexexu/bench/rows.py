@@ -123,8 +123,9 @@ TARGETS = (
     Target("arm_python_per_step", "3R arm: Python per step (CPU beyond the PD-law peer's, per "
            "step) <= 150 us", "peer/arm-case-1", "result:extra_cpu_per_step_us", 150.0, "max",
            "us"),
-    Target("sweep_speedup", "robustness sweep in 2 worker processes >= 1.7x faster (wall) than "
-           "serially (needs an otherwise idle machine: see the load average)",
+    Target("sweep_speedup", "robustness sweep in 2 processes >= 1.7x faster (wall) than "
+           "serially (needs an otherwise idle machine: see the load average and the speed-up "
+           "possible at that load)",
            "sweep/robustness-2", "result:speedup_wall", 1.7, "min", "x"),
     Target("array_plots", "the array's four figures <= 0.5 s CPU (run with plots minus run "
            "without)", "peer/array-8-plots", "result:plots_cpu_s", 0.5, "max", "s"),
@@ -438,6 +439,12 @@ def _result_text(r: BenchRow) -> str:
         parts.append(f"{r.results['extra_cpu_per_step_us']:.0f} us CPU per step beyond the peer")
     if "speedup_wall" in r.results:
         parts.append(f"speed-up {r.results['speedup_wall']:.2f}x (wall) vs 1 process")
+    if "ideal_speedup_given_load" in r.results and "speedup_wall" in r.results:
+        parts.append(f"{r.results['ideal_speedup_given_load']:.2f}x possible at this load")
+    if "worker_startup_s" in r.results:
+        parts.append(f"worker server start-up {r.results['worker_startup_s']:.2f} s (before)")
+    if r.results.get("same_results_as_serial") is False:
+        parts.append("RESULTS DIFFER from the serial run")
     if "load_average" in r.results:
         parts.append("load average " + " -> ".join(f"{x:.1f}" for x in r.results["load_average"]))
     if "plots_cpu_s" in r.results:

@@ -30,7 +30,7 @@ from flexexu.plant.spatial_description import (
 )
 from flexexu.plant.spatial_state import arm_energy, read_arm_state
 
-__all__ = ["TorqueLaw", "parameter_variation", "simulate_arm"]
+__all__ = ["TorqueLaw", "parameter_variation", "simulate_arm", "start_worker_server"]
 
 TorqueLaw = Callable[[float, ArmState], "Sequence[float] | JointCommand"]
 """A torque law ``law(t, state) -> (τ1, τ2, τ3)`` (one torque per joint) [N m] or
@@ -209,9 +209,18 @@ def _arm_run(model, rows, record_energy: bool, solver, wall: float, steps: int) 
 
 
 def parameter_variation(function, values: dict, processes: int = 2, use_mpi: bool = False,
-                        function_data: dict | None = None) -> list:
+                        function_data: dict | None = None, preload: Sequence[str] = ()) -> list:
     """``function(parameters)`` for every value of a one-parameter grid, in worker processes
     (or through Exudyn's ``ParameterVariation`` with MPI).
+
+    With ``processes = P > 1`` the calling process is one of the P: it starts a pool of
+    P − 1 workers (``concurrent.futures.ProcessPoolExecutor``, forkserver start method) from a
+    background thread and meanwhile runs cases itself, taking them from the end of the grid
+    while the workers take them from the front (at most one queued case per worker, so the
+    two meet wherever the work is). The workers' start-up — a fresh interpreter importing
+    ``preload`` once in the fork server (:func:`start_worker_server`; it stays up for later
+    calls) — thus overlaps with useful work instead of adding to the wall time. Every case
+    runs the same function on the same input, so the results are those of the serial run.
 
     Parameters
     ----------
@@ -221,12 +230,16 @@ def parameter_variation(function, values: dict, processes: int = 2, use_mpi: boo
     values : dict
         ``{name: list of values}`` (one parameter).
     processes : int
-        Worker processes, >= 1; 1 runs serially.
+        Processes computing cases, >= 1, the calling one included; 1 runs serially.
     use_mpi : bool
         Use mpi4py's MPIPoolExecutor (launch with ``mpiexec -n N python -m mpi4py.futures
         script.py``).
     function_data : dict, optional
         Passed to every call as ``functionData``.
+    preload : sequence of str
+        Modules the fork server imports once before forking the workers (what ``function``
+        imports, also lazily on its first call); only effective if no fork server runs yet
+        in this process.
 
     Returns
     -------
@@ -246,14 +259,100 @@ def parameter_variation(function, values: dict, processes: int = 2, use_mpi: boo
             parameterFunctionData=dict(function_data or {}))
         return list(results)
     calls = [{name: v, "functionData": dict(function_data or {})} for v in grid]
-    if processes == 1:
+    if processes == 1 or len(calls) == 1:
         return [function(c) for c in calls]
+    return _shared_run(function, calls, min(processes, len(calls)) - 1, tuple(preload))
+
+
+def start_worker_server(preload: Sequence[str] = (), wait: bool = False) -> bool:
+    """Start the fork server that :func:`parameter_variation` forks its workers from, in the
+    background, importing the modules ``preload`` first; a no-op if it runs already (its
+    imports are then those of its first start). With ``wait``, return only once it has forked
+    a first worker (its imports done). Returns False where there is no fork server (the
+    workers are then spawned)."""
+    import multiprocessing
+
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return False
+    from multiprocessing import forkserver
+
+    context = multiprocessing.get_context("forkserver")
+    if preload:
+        context.set_forkserver_preload(list(preload))
+    forkserver.ensure_running()
+    if wait:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=1, mp_context=context) as pool:
+            pool.submit(int).result()
+    return True
+
+
+def _shared_run(function, calls: list, workers: int, preload: tuple) -> list:
+    """Run ``calls`` in this process (from the end) and in ``workers`` pool processes (from the
+    front, fed by a background thread once the pool is up); results in the order of ``calls``."""
     # Workers start from a fresh interpreter ("forkserver"/"spawn"), never by forking this
     # process: a fork copies BLAS thread locks held by other threads and can hang the child.
     import multiprocessing
+    import threading
     from concurrent.futures import ProcessPoolExecutor
 
-    method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
-    with ProcessPoolExecutor(max_workers=processes,
-                             mp_context=multiprocessing.get_context(method)) as pool:
-        return list(pool.map(function, calls))
+    context = multiprocessing.get_context(
+        "forkserver" if start_worker_server(preload) else "spawn")
+    lock = threading.Lock()
+    free = threading.Semaphore(workers)  # one case in flight per worker
+    span = {"front": 0, "back": len(calls) - 1}  # next case of the pool / of this process
+    futures, results = {}, {}
+
+    def claim():
+        with lock:
+            if span["front"] > span["back"]:
+                return None
+            span["back"] -= 1
+            return span["back"] + 1
+
+    def feed(pool) -> None:
+        try:
+            # wait until the pool is up (a no-op) before claiming any case: a case this
+            # process could do while the workers start is never left waiting for them
+            pool.submit(int).result()
+            while True:
+                free.acquire()
+                with lock:  # claim and submit at once: this process sees every started case
+                    if span["front"] > span["back"]:
+                        return
+                    i = span["front"]
+                    span["front"] += 1
+                    futures[i] = pool.submit(function, calls[i])
+                futures[i].add_done_callback(lambda _f: free.release())
+        except BaseException:  # no pool (or it broke): this process runs what is left
+            return
+
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+    feeder = threading.Thread(target=feed, args=(pool,), daemon=True)
+    feeder.start()
+    try:
+        while (i := claim()) is not None:
+            results[i] = function(calls[i])
+    except BaseException:
+        with lock:  # stop the feeder; queued cases are dropped
+            span["front"], span["back"] = 1, 0
+        free.release()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    free.release()  # a feeder waiting for a free worker now finds the grid exhausted
+    with lock:
+        started = dict(futures)
+    if not started:  # this process did everything while the pool was starting
+        pool.shutdown(wait=False, cancel_futures=True)
+    else:
+        feeder.join()
+        try:
+            for i, fut in futures.items():
+                results[i] = fut.result()
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+    for i in range(len(calls)):  # a case the pool could not take (it failed to start)
+        if i not in results:
+            results[i] = function(calls[i])
+    return [results[i] for i in range(len(calls))]
