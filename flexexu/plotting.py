@@ -17,7 +17,7 @@ import numpy as np
 from flexexu.errors import InputError
 from flexexu.results import ModalResult
 
-__all__ = ["new_figure", "plot_modal_result", "save_png"]
+__all__ = ["new_figure", "plain_log_labels", "plot_modal_result", "save_png"]
 
 #: PNG resolution of the package's figures [dots per inch]
 DPI = 110
@@ -80,6 +80,22 @@ def new_figure(width: float, height: float, nrows: int = 1, ncols: int = 1, *,
     return fig, (axes[0, 0] if axes.size == 1 else axes.reshape(-1))
 
 
+def plain_log_labels(axis) -> None:
+    """Label a log-scaled ``axis`` (``ax.xaxis`` / ``ax.yaxis``) with plain numbers ("30",
+    "200", "1000") instead of matplotlib's default mathtext powers of ten, which are slower to
+    lay out; which ticks get a label is unchanged.
+
+    Parameters
+    ----------
+    axis : matplotlib.axis.Axis
+        An axis on a log scale.
+    """
+    from matplotlib.ticker import LogFormatter
+
+    axis.set_major_formatter(LogFormatter())
+    axis.set_minor_formatter(LogFormatter(labelOnlyBase=False))
+
+
 def save_png(fig, path: str | Path, dpi: int = DPI) -> Path:
     """Write ``fig`` as a PNG file at ``dpi`` and return its path.
 
@@ -129,17 +145,13 @@ def plot_modal_result(result: ModalResult, path: str | Path, title: str | None =
     Path
         The written file.
     """
-    from matplotlib.ticker import LogFormatter
-
     has_shapes = result.mode_shapes is not None and result.shape_positions is not None
     fig, axes = new_figure(11 if has_shapes else 6, 4.2, 1, 2 if has_shapes else 1, left=0.8,
                            right=0.2, bottom=0.55, top=0.45, wspace=1.0, squeeze=False)
     ax = axes[0, 0]
     k = np.arange(1, len(result.omega_rad_s) + 1)
     ax.semilogy(k, result.frequency_hz, "o-")
-    # plain numbers on the log axis (matplotlib's default writes mathtext powers of ten)
-    ax.yaxis.set_major_formatter(LogFormatter())
-    ax.yaxis.set_minor_formatter(LogFormatter(labelOnlyBase=False))
+    plain_log_labels(ax.yaxis)
     for ki, f in zip(k, result.frequency_hz):
         ax.annotate(f"{f:.4g} Hz", (ki, f), textcoords="offset points", xytext=(5, -12), fontsize=8)
     ax.set_xlabel("mode number")

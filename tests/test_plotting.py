@@ -10,7 +10,7 @@ from PIL import Image
 
 from flexexu.errors import InputError
 from flexexu.mechanisms.solar_panel import outputs, study
-from flexexu.plotting import DPI, new_figure, plot_modal_result, save_png
+from flexexu.plotting import DPI, new_figure, plain_log_labels, plot_modal_result, save_png
 from flexexu.results import ModalResult
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -116,3 +116,13 @@ def test_solar_panel_figures_state_the_run_and_are_valid_pngs(tmp_path, monkeypa
         for ax in fig.axes:
             for label in (ax.get_xlabel(), ax.get_ylabel()):
                 assert not label or re.search(r"\[[^\]]+\]", label), (name, label)
+
+
+def test_plain_log_labels_write_the_numbers_without_mathtext():
+    fig, ax = new_figure(4.0, 3.0)
+    ax.semilogy([1.0, 2.0], [5.0, 5000.0])
+    plain_log_labels(ax.yaxis)
+    fig.canvas.draw()
+    labels = {t.get_text() for t in ax.get_yticklabels() if t.get_text()}
+    assert {"10", "100", "1000"} <= labels
+    assert not any("$" in s for s in labels)

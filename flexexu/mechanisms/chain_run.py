@@ -260,11 +260,7 @@ def run(mechanism, variant: str | None = None, end_time: float | None = None,
 def write_outputs(result: ChainRun, out: Path, summary: dict | None = None) -> list[Path]:
     """Write ``summary.json``, ``timeseries.csv``, ``joint_angles.png`` and ``energy.png`` to
     ``out`` (created); returns the paths written."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    from flexexu.plotting import new_figure, save_png
     from flexexu.results import json_text
 
     out = Path(out)
@@ -285,7 +281,7 @@ def write_outputs(result: ChainRun, out: Path, summary: dict | None = None) -> l
     data = np.column_stack([np.asarray(c, dtype=float) for c in cols.values()])
     np.savetxt(path, data, delimiter=",", header=",".join(cols), comments="", fmt="%.10g")
     files.append(path)
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig, ax = new_figure(8, 4, left=0.8, top=0.35)
     for k in range(result.joint_angles.shape[1]):
         ax.plot(result.t, np.degrees(result.joint_angles[:, k]), label=f"joint {k + 1}")
     for ev in result.events():
@@ -295,8 +291,8 @@ def write_outputs(result: ChainRun, out: Path, summary: dict | None = None) -> l
     ax.set_title(f"{result.mechanism.name}: joint angles (dotted: locks)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    files.append(_save(plt, fig, out / "joint_angles.png"))
-    fig, ax = plt.subplots(figsize=(8, 4))
+    files.append(save_png(fig, out / "joint_angles.png"))
+    fig, ax = new_figure(8, 4, left=0.8, top=0.35)
     for name, values in result.energy.items():
         ax.plot(result.t, values, label=name)
     ax.set_xlabel("time [s]")
@@ -305,15 +301,8 @@ def write_outputs(result: ChainRun, out: Path, summary: dict | None = None) -> l
                  f"{result.mechanism.settings.spectral_radius:g}; 1 = no numerical damping)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    files.append(_save(plt, fig, out / "energy.png"))
+    files.append(save_png(fig, out / "energy.png"))
     return files
-
-
-def _save(plt, fig, path: Path) -> Path:
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

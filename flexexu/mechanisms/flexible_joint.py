@@ -193,10 +193,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _write_outputs(result: FlexibleJointResult, out: Path, summary: dict) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from flexexu.plotting import new_figure, plain_log_labels, save_png
 
     out.mkdir(parents=True, exist_ok=True)
     r = result
@@ -214,7 +211,7 @@ def _write_outputs(result: FlexibleJointResult, out: Path, summary: dict) -> lis
         for row in zip(r.time, r.theta_m, r.theta_l, r.omega_m, r.omega_l, tau, ref):
             w.writerow([f"{v:.10g}" for v in row])
     written.append(path)
-    fig, ax = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
+    fig, ax = new_figure(7, 5.5, 2, 1, sharex=True, left=0.8, top=0.35, hspace=0.15)
     ax[0].plot(r.time, r.theta_m, label="θm (motor)")
     ax[0].plot(r.time, r.theta_l, label="θl (link)")
     ax[0].plot(r.time, ref, "k--", lw=0.8, label="θl reference")
@@ -222,24 +219,17 @@ def _write_outputs(result: FlexibleJointResult, out: Path, summary: dict) -> lis
     ax[0].legend()
     ax[0].set_title(f"Flexible joint, {result.controller} law, g = {r.parameters.gravity} m/s²")
     ax[1].semilogy(r.time, np.maximum(np.abs(r.theta_l - result.target), 1e-12))
+    plain_log_labels(ax[1].yaxis)
     ax[1].axhline(SETTLING_TOLERANCE, color="k", lw=0.6, ls=":")
     ax[1].set_ylabel("|θl − target| [rad]")
     ax[1].set_xlabel("t [s]")
-    fig.tight_layout()
-    path = out / "angles.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    written.append(path)
-    fig, ax = plt.subplots(figsize=(7, 3.2))
+    written.append(save_png(fig, out / "angles.png"))
+    fig, ax = new_figure(7, 3.2, left=0.8, top=0.35)
     ax.step(r.time, tau, where="post")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("motor torque τ [N m]")
     ax.set_title("Torque (zero-order hold per step)")
-    fig.tight_layout()
-    path = out / "torque.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    written.append(path)
+    written.append(save_png(fig, out / "torque.png"))
     return written
 
 

@@ -498,10 +498,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _write_outputs(result: SingleLinkResult, out: Path, summary: dict) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from flexexu.plotting import new_figure, save_png
 
     out.mkdir(parents=True, exist_ok=True)
     written = []
@@ -527,7 +524,7 @@ def _write_outputs(result: SingleLinkResult, out: Path, summary: dict) -> list[P
              [(1e3 * result.tip_deflection, "v(ℓ)")]),
             ("torque.png", "hub torque τ [N m]", [(result.held_torque, "τ (held)")])]
     for name, ylabel, series in figs:
-        fig, ax = plt.subplots(figsize=(7, 3.4))
+        fig, ax = new_figure(7, 3.4, left=0.8, top=0.35)
         for y, lab in series:
             ax.plot(result.t, y, label=lab, lw=0.9)
         ax.axvline(t0, color="k", lw=0.6, ls=":")
@@ -536,11 +533,7 @@ def _write_outputs(result: SingleLinkResult, out: Path, summary: dict) -> list[P
         ax.set_title(f"Slewing link, stage II: {label} (switch at {t0:g} s)")
         ax.legend(fontsize=8)
         ax.grid(True, alpha=0.3)
-        fig.tight_layout()
-        path = out / name
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        written.append(path)
+        written.append(save_png(fig, out / name))
     return written
 
 

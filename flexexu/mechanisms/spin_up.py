@@ -316,10 +316,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _write_outputs(result: SpinUpResult, out: Path, summary: dict) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from flexexu.plotting import new_figure, save_png
 
     out.mkdir(parents=True, exist_ok=True)
     written = [out / "summary.json"]
@@ -328,7 +325,7 @@ def _write_outputs(result: SpinUpResult, out: Path, summary: dict) -> list[Path]
     if r is None:
         return written
     written.append(r.to_csv(out / "spin_up.csv"))
-    fig, ax = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
+    fig, ax = new_figure(7, 5.5, 2, 1, sharex=True, left=0.8, top=0.35, hspace=0.15)
     ax[0].plot(r.t, r.tip_deflection)
     ax[0].axvline(result.ramp_time, color="k", lw=0.6, ls=":")
     ax[0].set_ylabel("tip deflection [m]")
@@ -337,10 +334,7 @@ def _write_outputs(result: SpinUpResult, out: Path, summary: dict) -> list[Path]
     ax[1].plot(r.t, r.joint_torque)
     ax[1].set_ylabel("hub torque [N m]")
     ax[1].set_xlabel("t [s]")
-    fig.tight_layout()
-    written.append(out / "spin_up.png")
-    fig.savefig(written[-1], dpi=110)
-    plt.close(fig)
+    written.append(save_png(fig, out / "spin_up.png"))
     return written
 
 

@@ -236,10 +236,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _write_outputs(result: TranslatingLinkResult, out: Path, summary: dict) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from flexexu.plotting import new_figure, plain_log_labels, save_png
 
     out.mkdir(parents=True, exist_ok=True)
     r, ref = result.plant, result.reference
@@ -247,7 +244,7 @@ def _write_outputs(result: TranslatingLinkResult, out: Path, summary: dict) -> l
     written[0].write_text(json_text(summary) + "\n")
     r.to_csv(written[1])
     ref.to_csv(written[2])
-    fig, ax = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
+    fig, ax = new_figure(7, 5.5, 2, 1, sharex=True, left=0.8, top=0.35, hspace=0.15)
     ax[0].plot(r.t, r.length, label="plant (sliding coordinate)")
     ax[0].plot(ref.t, ref.length, "k--", lw=0.8, label="prescribed l(t)")
     ax[0].set_ylabel("outside length l [m]")
@@ -258,11 +255,8 @@ def _write_outputs(result: TranslatingLinkResult, out: Path, summary: dict) -> l
     ax[1].set_ylabel("tip deflection [mm]")
     ax[1].set_xlabel("t [s]")
     ax[1].legend()
-    fig.tight_layout()
-    written.append(out / "length_tip.png")
-    fig.savefig(written[-1], dpi=110)
-    plt.close(fig)
-    fig, ax = plt.subplots(figsize=(7, 4))
+    written.append(save_png(fig, out / "length_tip.png"))
+    fig, ax = new_figure(7, 4, left=0.8, top=0.35)
     for i in range(2):
         ax.plot(result.times, result.frequency_frozen_hz[:, i], "k:", label=None if i else
                 "frozen roots")
@@ -270,14 +264,12 @@ def _write_outputs(result: TranslatingLinkResult, out: Path, summary: dict) -> l
         ax.plot(result.times, result.frequency_plant_hz[:, i], "o", label=None if i else
                 "plant (short windows)")
     ax.set_yscale("log")
+    plain_log_labels(ax.yaxis)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("bending frequency [Hz]")
     ax.set_title("Lowest two bending frequencies along the motion")
     ax.legend()
-    fig.tight_layout()
-    written.append(out / "frequencies.png")
-    fig.savefig(written[-1], dpi=110)
-    plt.close(fig)
+    written.append(save_png(fig, out / "frequencies.png"))
     return written
 
 
