@@ -12,8 +12,9 @@ builder. Everything in the time loop is raw Exudyn: a PreStep function reads the
 angles and rates from the joint objects (``GetObjectOutput``), tracks the rigid joint path of
 the helix task (tabulated before the solve, interpolated per step) with
 ``τ = Kp (qd − q) + Kv (q̇d − q̇)`` and writes the torque loads (zero-order hold), and
-``mbs.SolveDynamic`` integrates with generalized-α (ρ∞ of the package's arm settings,
-modified Newton, relTol 1e-6).
+Exudyn's implicit solver integrates with generalized-α (ρ∞ of the package's arm settings,
+modified Newton, relTol 1e-6, absTol 1e-8, sparse LU: the numerics of
+``flexexu.plant.spatial.simulate_arm``).
 """
 
 from __future__ import annotations
@@ -81,6 +82,7 @@ def main(argv=None) -> None:
     ti.newton.useModifiedNewton = True
     ti.newton.relativeTolerance = 1e-6
     ti.newton.absoluteTolerance = 1e-8
+    ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse  # as simulate_arm
     c1 = time.process_time()
     solver = exu.MainSolverImplicitSecondOrder()
     solver.SolveSystem(mbs, ss)

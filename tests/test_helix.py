@@ -142,6 +142,26 @@ def test_per_step_reference_equals_the_general_kinematics_to_round_off():
             np.testing.assert_array_equal(ref.tip_reference(float(t))[1], vs)
 
 
+def test_tabulated_reference_equals_the_per_step_reference():
+    # numpy on the whole grid vs math per call: the same formulas, so round-off only
+    # (bound 1e-12 relative + 1e-12 absolute in rad, rad/s, rad/s², m, m/s, m/s²)
+    for tk in (TASK, HelixTask(axis=(0.1, 0.2, 1.0), start_time=0.1)):
+        table = HelixJointReference(tk)
+        table.tabulate(1e-3, 1.3)
+        plain = HelixJointReference(tk)
+        for k in range(0, 1301, 7):
+            t = k * 1e-3  # how Exudyn's fixed-step solver stamps the step starts
+            for mine, theirs in zip(table(t) + table.tip_reference(t),
+                                    plain(t) + plain.tip_reference(t)):
+                np.testing.assert_allclose(mine, theirs, rtol=1e-12, atol=1e-12)
+        assert table(0.5)[0].base is not None  # a row of the table
+        assert table(0.5 + 1e-4)[0].base is None  # off the grid: evaluated
+        np.testing.assert_allclose(table(0.5 + 1e-4)[1], plain(0.5 + 1e-4)[1], rtol=1e-12)
+        np.testing.assert_allclose(table(1.5)[0], plain(1.5)[0], rtol=1e-12)  # beyond it
+    with pytest.raises(ValueError, match="step"):
+        HelixJointReference(TASK).tabulate(0.0, 1.0)
+
+
 def test_path_stays_away_from_singularities_as_documented():
     m = singularity_margins()
     # module docstring: |sin θ3| >= 0.83, horizontal reach >= 0.95 m, θ3 in ≈ [−123°, −85°]

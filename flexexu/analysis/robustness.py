@@ -324,16 +324,30 @@ class TipProjection:
                 end = np.array([basis.beam.length])
                 tip = np.vstack([basis.evaluate(end, 0), basis.evaluate(end, 1)])
                 self.maps.append(np.linalg.pinv(tip))
+        # all maps in one matrix on the links' stacked measurements (see flexible):
+        # per link [u_y, u_z, s_y, s_z, u̇_y, u̇_z, ṡ_y, ṡ_z]; rows: q_f, then q̇_f
+        sizes = [p.shape[0] for p in self.maps]
+        nf = sum(sizes)
+        big = np.zeros((2 * nf, 8 * len(self.maps) // 2))
+        row = 0
+        for k, p in enumerate(self.maps):
+            link, d = divmod(k, 2)
+            col = 8 * link + d
+            for rate in (0, 1):
+                r = row + rate * nf
+                big[r:r + p.shape[0], col + 4 * rate] = p[:, 0]      # deflection (rate)
+                big[r:r + p.shape[0], col + 4 * rate + 2] = p[:, 1]  # slope (rate)
+            row += p.shape[0]
+        self._stacked = big
+        self._nf = nf
 
     def flexible(self, state: ArmState) -> tuple[np.ndarray, np.ndarray]:
-        """(q_f, q̇_f) of the controller model from a plant state."""
-        qf, qfd = [], []
-        for k, lk in enumerate(state.links):
-            for d in (0, 1):
-                p = self.maps[2 * k + d]
-                qf.append(p @ np.array([lk.deflection[d], lk.slope[d]]))
-                qfd.append(p @ np.array([lk.deflection_rate[d], lk.slope_rate[d]]))
-        return np.concatenate(qf), np.concatenate(qfd)
+        """(q_f, q̇_f) of the controller model from a plant state (one product of the
+        stacked maps with the links' tip deflections, slopes and their rates)."""
+        m = np.concatenate([a for lk in state.links[:2] for a in (
+            lk.deflection, lk.slope, lk.deflection_rate, lk.slope_rate)])
+        out = self._stacked @ m
+        return out[:self._nf], out[self._nf:]
 
     def __call__(self, t: float, state: ArmState) -> MeasuredState:
         qf, qfd = self.flexible(state)

@@ -195,28 +195,39 @@ def joint_accelerations(q, qd, acceleration, geometry: ArmGeometry | None = None
     return np.linalg.solve(rigid_jacobian(q, g), rhs)
 
 
-def _joint_path(x, v, acc, g: ArmGeometry, elbow: str) -> tuple[tuple, tuple, tuple]:
-    """(q, q̇, q̈) as 3-tuples of floats from the tip's (X, Ẋ, Ẍ) (3-tuples) in closed form.
+class _Ops:
+    """The elementary functions of the closed-form path formulas: math for floats, numpy for
+    arrays (the same formulas serve the per-step and the tabulated reference)."""
+
+    def __init__(self, lib) -> None:
+        self.sin, self.cos, self.hypot = lib.sin, lib.cos, lib.hypot
+        self.atan2 = getattr(lib, "atan2", None) or lib.arctan2
+        self.acos = getattr(lib, "acos", None) or lib.arccos
+
+
+_MATH, _NUMPY = _Ops(math), _Ops(np)
+
+
+def _path_rates(t1, t2, t3, v, acc, g: ArmGeometry, m: _Ops):
+    """(q̇, q̈) in closed form at joint angles (t1, t2, t3) from the tip's Ẋ and Ẍ (3-sequences
+    of floats, or of arrays with ``m = _NUMPY``), and det = l2 l3 sin θ3 of the planar block.
 
     q̇1 = (−s1 Ẋx + c1 Ẋy)/ρ (the tangential row of J); (q̇2, q̇3) solve the radial and
-    vertical rows ``[[r2, r3], [z2, z3]]``, det = l2 l3 sin θ3; q̈ the same with Ẍ − J̇ q̇.
+    vertical rows ``[[r2, r3], [z2, z3]]``; q̈ the same with Ẍ − J̇ q̇.
     """
-    t1, t2, t3 = _inverse(x[0], x[1], x[2], g, elbow, x)
-    c1, s1 = math.cos(t1), math.sin(t1)
-    s2, c2 = math.sin(t2), math.cos(t2)
-    s23, c23 = math.sin(t2 + t3), math.cos(t2 + t3)
+    c1, s1 = m.cos(t1), m.sin(t1)
+    s2, c2 = m.sin(t2), m.cos(t2)
+    s23, c23 = m.sin(t2 + t3), m.cos(t2 + t3)
     rho = g.l2 * c2 + g.l3 * c23
     r2, r3 = -g.l2 * s2 - g.l3 * s23, -g.l3 * s23
     z2, z3 = g.l2 * c2 + g.l3 * c23, g.l3 * c23
     det = r2 * z3 - r3 * z2
-    if det == 0.0:
-        raise InputError(f"point = {x!r} is at an elbow singularity (sin θ3 = 0)")
 
     def solve(bx, by, bz):
         br = c1 * bx + s1 * by
         return ((c1 * by - s1 * bx) / rho, (br * z3 - r3 * bz) / det, (r2 * bz - z2 * br) / det)
 
-    w1, w2, w3 = solve(*v)
+    w1, w2, w3 = solve(v[0], v[1], v[2])
     w23 = w2 + w3
     rho_t = -g.l2 * s2 * w2 - g.l3 * s23 * w23
     rho_tt = -g.l2 * c2 * w2**2 - g.l3 * c23 * w23**2
@@ -224,8 +235,35 @@ def _joint_path(x, v, acc, g: ArmGeometry, elbow: str) -> tuple[tuple, tuple, tu
     # J̇ q̇ (as _jdot_qdot)
     jx = -c1 * w1**2 * rho - 2.0 * s1 * w1 * rho_t + c1 * rho_tt
     jy = -s1 * w1**2 * rho + 2.0 * c1 * w1 * rho_t + s1 * rho_tt
-    qdd = solve(acc[0] - jx, acc[1] - jy, acc[2] - zeta_tt)
-    return (t1, t2, t3), (w1, w2, w3), qdd
+    return (w1, w2, w3), solve(acc[0] - jx, acc[1] - jy, acc[2] - zeta_tt), det
+
+
+def _joint_path(x, v, acc, g: ArmGeometry, elbow: str) -> tuple[tuple, tuple, tuple]:
+    """(q, q̇, q̈) as 3-tuples of floats from the tip's (X, Ẋ, Ẍ) (3-tuples) in closed form."""
+    t1, t2, t3 = _inverse(x[0], x[1], x[2], g, elbow, x)
+    if t3 == 0.0 or abs(t3) == math.pi:
+        raise InputError(f"point = {x!r} is at an elbow singularity (sin θ3 = 0)")
+    qd, qdd, _ = _path_rates(t1, t2, t3, v, acc, g, _MATH)
+    return (t1, t2, t3), qd, qdd
+
+
+def _joint_path_arrays(x, v, acc, g: ArmGeometry, elbow: str) -> tuple:
+    """:func:`_joint_path` for (n, 3) arrays of X, Ẋ, Ẍ: (q, q̇, q̈), each (n, 3)."""
+    px, py, pz = x.T
+    rho = np.hypot(px, py)
+    h = pz - g.l1
+    c3 = (rho**2 + h**2 - g.l2**2 - g.l3**2) / (2.0 * g.l2 * g.l3)
+    bad = (rho < 1e-9 * (g.l2 + g.l3)) | ~((-1.0 <= c3) & (c3 <= 1.0))
+    if np.any(bad):
+        k = int(np.argmax(bad))
+        _inverse(px[k], py[k], pz[k], g, elbow, x[k])  # raises the scalar path's error
+    t3 = -np.arccos(c3) if elbow == "up" else np.arccos(c3)
+    t2 = np.arctan2(h, rho) - np.arctan2(g.l3 * np.sin(t3), g.l2 + g.l3 * np.cos(t3))
+    t1 = np.arctan2(py, px)
+    if np.any((t3 == 0.0) | (np.abs(t3) == math.pi)):
+        raise InputError("the path reaches an elbow singularity (sin θ3 = 0)")
+    qd, qdd, _ = _path_rates(t1, t2, t3, v.T, acc.T, g, _NUMPY)
+    return (np.column_stack([t1, t2, t3]), np.column_stack(qd), np.column_stack(qdd))
 
 
 @dataclass(frozen=True)
@@ -344,6 +382,21 @@ class HelixTask:
         x, v, acc = self.components(t)
         return np.array(x), np.array(v), np.array(acc)
 
+    def path(self, times) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(X, Ẋ, Ẍ) at an array of times [s], each (n, 3) [m, m/s, m/s²] (the formulas of
+        :meth:`components` on arrays)."""
+        t = np.atleast_1d(np.asarray(times, dtype=float))
+        phi, dphi, ddphi = (np.asarray(self.profile.derivative(t, k), dtype=float)
+                            for k in range(3))
+        e1, e2, e3, c, r, lead, phi0 = self._constants
+        a = phi0 + phi
+        ca, sa = np.cos(a)[:, None], np.sin(a)[:, None]
+        e1, e2, e3 = np.array(e1), np.array(e2), np.array(e3)
+        radial, tangent = ca * e1 + sa * e2, -sa * e1 + ca * e2
+        x = np.array(c) + r * radial + (lead * phi)[:, None] * e3
+        g = r * tangent + lead * e3
+        return x, g * dphi[:, None], g * ddphi[:, None] - (r * dphi**2)[:, None] * radial
+
     def position(self, t: float) -> np.ndarray:
         """X(t) [m]."""
         return self(t)[0]
@@ -375,7 +428,9 @@ class HelixJointReference:
 
     The last evaluation is kept: a second call at the same time (the controller and the
     recorder of one control step) returns the same read-only arrays, and
-    :meth:`tip_reference` the task's (X, Ẋ, Ẍ) of that time.
+    :meth:`tip_reference` the task's (X, Ẋ, Ẍ) of that time. :meth:`tabulate` evaluates a
+    uniform time grid at once (numpy on arrays); a call at a grid time then returns that
+    row (a fixed-step simulation's step starts are such times).
 
     Parameters
     ----------
@@ -394,6 +449,34 @@ class HelixJointReference:
         self.start = inverse_kinematics(task.start_point, self.geometry, elbow)
         self.end = inverse_kinematics(task.end_point, self.geometry, elbow)
         self._last: tuple | None = None
+        self._table: tuple | None = None
+
+    def tabulate(self, step: float, end_time: float, start_time: float = 0.0) -> None:
+        """Evaluate the path at ``start_time + k·step`` up to ``end_time`` (inclusive) at once
+        and answer calls at exactly those times from the table.
+
+        Parameters
+        ----------
+        step : float
+            Grid step [s], > 0 (the simulation's time step).
+        end_time : float
+            Last time [s] (the grid goes one step beyond it if it does not land on it).
+        start_time : float
+            First time [s]. 0.
+        """
+        step = require_positive("step", step)
+        start_time = require_finite("start_time", start_time)
+        end_time = require_finite("end_time", end_time)
+        count = max(0, math.ceil((end_time - start_time) / step - 1e-9)) + 1
+        if count > 10**7:
+            raise InputError(f"step = {step!r} gives {count} grid times; allowed: <= 1e7")
+        times = start_time + np.arange(count) * step
+        x, v, acc = self.task.path(times)
+        columns = (*_joint_path_arrays(x, v, acc, self.geometry, self.elbow), x, v, acc)
+        for arr in columns:
+            arr.flags.writeable = False
+        self._table = (start_time, step, times, columns)
+        self._last = None
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return self._evaluate(float(t))[1]
@@ -407,6 +490,13 @@ class HelixJointReference:
         last = self._last
         if last is not None and last[0] == t:
             return last
+        table = self._table
+        if table is not None and math.isfinite(t):
+            t0, step, times, c = table
+            k = round((t - t0) / step)
+            if 0 <= k < times.size and times[k] == t:
+                self._last = (t, (c[0][k], c[1][k], c[2][k]), (c[3][k], c[4][k], c[5][k]))
+                return self._last
         x, v, acc = self.task.components(t)
         joints = _joint_path(x, v, acc, self.geometry, self.elbow)
         out = [np.array(c) for c in (*joints, x, v, acc)]

@@ -114,6 +114,7 @@ def _simulate(setup, error, task, stage2, stage2_velocity, end_time, record_ever
     from flexexu.plant.spatial import read_arm_state, simulate_arm
 
     ref = HelixJointReference(task)
+    ref.tabulate(setup.step_size, end_time)  # the step starts: one numpy pass, no per-step IK
     true = setup.controller_model()
     model_ctl = true if error.exact else setup.controller_model(error, shapes_from=true)
     controller = make_controller(model_ctl, ref, final_joints=ref.end,
