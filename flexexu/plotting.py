@@ -62,7 +62,7 @@ def new_figure(width: float, height: float, nrows: int = 1, ncols: int = 1, *,
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(width, height))
+    fig = Figure(figsize=(width, height), dpi=DPI)
     FigureCanvasAgg(fig)
     ax_w = (width - left - right - (ncols - 1) * wspace) / ncols
     ax_h = (height - bottom - top - (nrows - 1) * hspace) / nrows
