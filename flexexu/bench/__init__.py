@@ -191,11 +191,11 @@ def run_benchmarks(
                        time.perf_counter() - wall0)
 
 
-#: CPU seconds of one repeat of each group measured on the idle 2-core machine (full, quick);
-#: the estimate printed before the suite starts.
-_GROUP_SECONDS = {"peer": (25.0, 10.0), "array": (95.0, 9.0), "slewing": (12.0, 6.0),
-                  "arm": (14.0, 7.0), "controller": (6.0, 2.0), "inhouse": (60.0, 12.0),
-                  "sweep": (25.0, 8.0)}
+#: Seconds of one repeat of each group on an idle 2-core machine (full, quick), from the CPU
+#: times of a measured run; the estimate printed before the suite starts.
+_GROUP_SECONDS = {"peer": (25.0, 9.0), "array": (95.0, 6.0), "slewing": (12.0, 2.0),
+                  "arm": (14.0, 3.0), "controller": (6.0, 2.0), "inhouse": (60.0, 9.0),
+                  "sweep": (16.0, 6.0)}
 
 
 def expected_duration(opts: dict) -> float:

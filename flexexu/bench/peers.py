@@ -213,11 +213,12 @@ def bench_arm_peer(opts: dict, progress) -> list:
     return rows
 
 
-#: Stiffness factors k̂/k of the bench's robustness sweep (full, quick): model errors from 30 %
-#: low to 40 % high, the cases of a realistic robustness study (each a 3R-arm hold on the
-#: Exudyn plant, about 1 s CPU at the full duration).
-SWEEP_FACTORS = ((0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4), (0.8, 0.9, 1.1, 1.25))
-SWEEP_DURATION = (1.5, 1.0)  # simulated seconds of each case [s] (full, quick)
+#: Stiffness factors k̂/k of the bench's robustness sweep (full, quick): model errors from 40 %
+#: low to 30 % high, the cases of a realistic robustness study (each a 3R-arm hold on the
+#: Exudyn plant; a growing case stops early at the 0.5 m deflection limit).
+SWEEP_FACTORS = ((0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3), (0.8, 0.9, 1.1, 1.2))
+#: Simulated seconds of each case [s] (full, quick): about 1 s and 0.5 s CPU per case.
+SWEEP_DURATION = (4.0, 2.0)
 
 
 def ideal_speedup(processes: int, cores: int, other_load: float) -> float:

@@ -11,6 +11,7 @@ cable shapes).
 from __future__ import annotations
 
 import csv
+import io
 import textwrap
 from pathlib import Path
 
@@ -34,12 +35,24 @@ def _write_csv(path: Path, columns: dict, events: list[str] | None = None) -> No
     before" / "...: after" on the two rows that share a lock time)."""
     names = [n for n in columns if np.any(np.isfinite(np.asarray(columns[n], dtype=float)))]
     data = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
+    # one %-format per row instead of a csv.writer call per row (3x faster, the same bytes:
+    # '%.10g' and f'{x:.10g}' format alike, rows end in the csv module's "\r\n")
+    fmt = ",".join(["%.10g"] * len(names))
+    lines = [fmt % tuple(row) for row in data.tolist()]
+    if events is not None:
+        lines = [line + "," + _csv_cell(e) for line, e in zip(lines, events)]
     with path.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(names + (["event"] if events is not None else []))
-        for k, row in enumerate(data):
-            cells = [f"{x:.10g}" for x in row]
-            w.writerow(cells + ([events[k]] if events is not None else []))
+        csv.writer(fh).writerow(names + (["event"] if events is not None else []))
+        fh.write("".join(line + "\r\n" for line in lines))
+
+
+def _csv_cell(text: str) -> str:
+    """``text`` as the csv module writes it as the last of several fields (quoted if needed)."""
+    if not text:
+        return ""
+    buf = io.StringIO(newline="")
+    csv.writer(buf).writerow(["", text])
+    return buf.getvalue()[1:-2]
 
 
 def _save(fig, path: Path, files: list) -> None:
