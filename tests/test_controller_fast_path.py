@@ -57,3 +57,90 @@ def test_particle_jacobians_are_the_derivatives_of_the_positions(model):
         np.testing.assert_allclose(vel, (rp - rm) / (2 * h), rtol=0, atol=1e-7 * np.abs(vel).max())
         jd = (Jp - Jm) / (2 * h)
         np.testing.assert_allclose(Jd, jd, rtol=0, atol=1e-7 * np.abs(jd).max())
+
+
+# ------------------------------------------------------------------ compiled (numba) kernels
+# Tolerance 1e-12 relative (to the largest entry of each quantity): the compiled loops and the
+# numpy products sum the same ~10²–10³ products in another order and factor Mff by Cholesky
+# instead of LU; round-off of that is ~1e-15 times cond(Mff) ~ 1e3, i.e. below 1e-12.
+RTOL = 1e-12
+
+
+def _close(a, b):
+    scale = max(float(np.max(np.abs(b))), 1e-300) if np.size(b) else 1.0
+    return float(np.max(np.abs(np.asarray(a) - b), initial=0.0)) <= RTOL * scale
+
+
+@pytest.fixture(scope="module", params=[(d, c, s) for d in ("amm", "fem") for c in (1, 2)
+                                        for s in (True, False)],
+                ids=lambda p: f"{p[0]}-case{p[1]}-{'stiffened' if p[2] else 'linear'}")
+def controller_model(request):
+    """The 3R arm's controller models as the closed-loop runs build them (Case 1 exact, Case 2
+    masses -25 %, stiffness +25 %, Ghosal 2010, L3), spatial, 2 shapes per direction."""
+    from flexexu.analysis.robustness import CASES, ClosedLoopSetup
+    from flexexu.reference.lagrange import build_model
+
+    disc, case, stiff = request.param
+    return build_model(ClosedLoopSetup().arm_spec(CASES[case], disc, 2), stiffening=stiff)
+
+
+def test_compiled_terms_equal_the_numpy_model(controller_model):
+    from flexexu.reference.lagrange import compiled
+
+    m = controller_model
+    for q, qd in _states(m, 10, seed=11):
+        M, c, G, f = compiled.terms(m, q, qd)
+        t = m.dynamics(q, qd)
+        assert _close(M, t.M) and _close(c, t.c) and _close(G, t.G)
+        assert _close(f, m.elastic_forces(q) + m.damping_forces(qd))
+        assert np.array_equal(M, M.T)
+
+
+def test_compiled_alpha_beta_and_torque_equal_the_numpy_path(controller_model):
+    from flexexu.control.laws import ComputedTorqueController, MeasuredState
+    from flexexu.reference.lagrange import computed_torque_terms
+
+    m = controller_model
+    nr = m.nr
+    fast, slow = LagrangeControllerModel(m, jit=True), LagrangeControllerModel(m, jit=False)
+    assert fast._compiled is not None and slow._compiled is None
+    ref = lambda t: (np.sin([t, 2 * t, 3 * t]), np.cos([t, t, t]), np.ones(3) * t)  # noqa: E731
+    laws = [ComputedTorqueController(cm, ref, (64.0, 50.0, 40.0), 32.0) for cm in (fast, slow)]
+    for k, (q, qd) in enumerate(_states(m, 10, seed=13)):
+        a1, b1 = computed_torque_terms(m, q, qd, jit=True)
+        a0, b0 = computed_torque_terms(m, q, qd, jit=False)
+        assert _close(a1, a0) and _close(b1, b0)
+        assert np.array_equal(a1, a1.T)
+        args = (q[:nr].copy(), qd[:nr].copy(), q[nr:].copy(), qd[nr:].copy())
+        a2, b2 = fast.alpha_beta(*args)
+        assert _close(a2, a0) and _close(b2, b0)
+        state = MeasuredState(0.1 * k, *args)
+        tau1, tau0 = laws[0].torques(state), laws[1].torques(state)
+        assert _close(tau1, tau0)
+
+
+def test_compiled_path_of_a_rigid_and_a_planar_arm():
+    from flexexu.reference.lagrange import compiled, computed_torque_terms
+
+    for m in (build_three_r_arm(rigid=True), build_three_r_arm(spatial=False, count=1)):
+        for q, qd in _states(m, 3, seed=17):
+            M, c, G, _ = compiled.terms(m, q, qd)
+            t = m.dynamics(q, qd)
+            assert _close(M, t.M) and _close(c, t.c) and _close(G, t.G)
+            a1, b1 = computed_torque_terms(m, q, qd, jit=True)
+            a0, b0 = computed_torque_terms(m, q, qd, jit=False)
+            assert _close(a1, a0) and _close(b1, b0)
+
+
+def test_flexexu_jit_0_selects_the_numpy_path(monkeypatch):
+    from flexexu.errors import InputError
+    from flexexu.reference.lagrange.controller_terms import compiled_terms, jit_enabled
+
+    monkeypatch.setenv("FLEXEXU_JIT", "0")
+    assert not jit_enabled() and compiled_terms() is None
+    assert LagrangeControllerModel(build_three_r_arm(count=1))._compiled is None
+    assert compiled_terms(True) is not None  # an explicit argument wins
+    monkeypatch.setenv("FLEXEXU_JIT", "1")
+    assert jit_enabled() and compiled_terms() is not None
+    with pytest.raises(InputError, match="jit"):
+        jit_enabled("yes")

@@ -26,6 +26,7 @@ Layers
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
@@ -225,9 +226,14 @@ class LagrangeControllerModel:
         The Lagrangian chain model (duck-typed: ``nr``, ``nf``, ``n``, ``dynamics``,
         ``elastic_forces``, ``damping_forces``, ``gravity_vector``, ``Kff``,
         ``tool_position``, ``tool_velocity``, ``tool_jacobian``).
+    jit : bool, optional
+        For a ChainModel, :meth:`alpha_beta` runs the compiled (numba) kernels of
+        :mod:`flexexu.reference.lagrange.compiled` — True — or the numpy path — False; None
+        (default): compiled unless the environment variable ``FLEXEXU_JIT=0``. Other models
+        always take the numpy path.
     """
 
-    def __init__(self, model) -> None:
+    def __init__(self, model, jit: bool | None = None) -> None:
         for name in ("nr", "nf", "dynamics", "elastic_forces", "damping_forces", "gravity_vector",
                      "Kff", "tool_position", "tool_velocity", "tool_jacobian"):
             if not hasattr(model, name):
@@ -235,6 +241,13 @@ class LagrangeControllerModel:
         self.model = model
         self.n_joints = int(model.nr)
         self.n_flex = int(model.nf)
+        self._compiled = None
+        # a ChainModel exists only if its module is loaded: no import for other models
+        chain = sys.modules.get("flexexu.reference.lagrange.model")
+        if chain is not None and isinstance(model, chain.ChainModel):
+            from flexexu.reference.lagrange.controller_terms import compiled_terms
+
+            self._compiled = compiled_terms(jit)
 
     def _q(self, qr, qf) -> np.ndarray:
         qr = _vector("qr", qr, self.n_joints)
@@ -256,11 +269,16 @@ class LagrangeControllerModel:
     def alpha_beta(self, qr, qr_dot, qf, qf_dot) -> tuple[np.ndarray, np.ndarray]:
         """α and β of the computed-torque law at the state, in one pass.
 
-        The same quantities as ``split_dynamics(...).alpha_beta(qf)`` (equal to round-off)
-        with fewer small numpy calls: ``h = C q̇ + G + K (q − rest) + D q̇`` (with the
-        exact-curvature force of a stiffened model) and one solve with ``Mff`` for
-        ``[Mrf | hf]``. Arguments as :meth:`split_dynamics` (qf, qf_dot of size n_f).
+        The same quantities as ``split_dynamics(...).alpha_beta(qf)`` (equal to round-off):
+        compiled (see ``jit``), or with few numpy calls: ``h = C q̇ + G + K (q − rest) + D q̇``
+        (with the exact-curvature force of a stiffened model) and one solve with ``Mff`` for
+        ``[Mrf | hf]``. Arguments as :meth:`split_dynamics`, as float arrays (qf, qf_dot of
+        size n_f).
         """
+        if self._compiled is not None:
+            out = self._compiled.alpha_beta(self.model, qr, qr_dot, qf, qf_dot)
+            if out is not None:  # None: Mff not positive definite, LU below
+                return out
         m = self.model
         nr = self.n_joints
         q = np.concatenate((qr, qf))
@@ -270,12 +288,26 @@ class LagrangeControllerModel:
         M = t.M
         if self.n_flex == 0:
             return M.copy(), h
+        from flexexu.reference.lagrange.controller_terms import spd_solve  # Cholesky (LAPACK)
+
         rhs = np.empty((self.n_flex, nr + 1))
         rhs[:, :nr] = M[nr:, :nr]
         rhs[:, nr] = h[nr:]
-        y = M[nr:, :nr].T @ _spd_solve(M[nr:, nr:], rhs)
+        y = M[nr:, :nr].T @ spd_solve(M[nr:, nr:], rhs)
         alpha = M[:nr, :nr] - y[:, :nr]
         return 0.5 * (alpha + alpha.T), h[:nr] - y[:, nr]
+
+    def computed_torque(self, qr, qr_dot, qf, qf_dot, q_des, qd_des, qdd_des, kp, kv):
+        """The whole stage-I torque ``τ = α (q̈_d + Kp (q_d − q_r) + Kv (q̇_d − q̇_r)) + β``
+        (n_r,) in one compiled call, or None on the numpy path (then the caller forms it from
+        :meth:`alpha_beta`) or if ``Mff`` is not positive definite.
+
+        State as :meth:`alpha_beta`; ``q_des``, ``qd_des``, ``qdd_des`` (n_r,) the reference,
+        ``kp``, ``kv`` (n_r, n_r) the gains: float arrays."""
+        if self._compiled is None:
+            return None
+        return self._compiled.computed_torque(self.model, qr, qr_dot, qf, qf_dot, q_des, qd_des,
+                                              qdd_des, kp, kv)
 
     def static_forces(self, qr, qf) -> tuple[np.ndarray, np.ndarray]:
         """Gravity plus joint-spring forces (Sr, Sf) at (qr, qf), without ``K qf``."""
@@ -301,21 +333,6 @@ class LagrangeControllerModel:
     def rigid_jacobian(self, qr) -> np.ndarray:
         """Joint columns of the tool Jacobian at (qr, qf = 0) (3, n_r)."""
         return np.asarray(self.model.tool_jacobian(self._q(qr, None)), dtype=float)[:, : self.n_joints]
-
-
-_DPOSV = []
-
-
-def _spd_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a⁻¹ b`` for a symmetric positive definite ``a`` (a mass matrix block): LAPACK's
-    Cholesky solver dposv, whose call costs a fifth of ``numpy.linalg.solve``'s on 8×8
-    blocks; LU (numpy) if ``a`` is not positive definite."""
-    if not _DPOSV:
-        from scipy.linalg.lapack import dposv  # imported on first use (start-up time)
-
-        _DPOSV.append(dposv)
-    _, x, info = _DPOSV[0](a, b)
-    return x if info == 0 else np.linalg.solve(a, b)
 
 
 def static_deflection(model: ControllerModel, qr, tolerance: float = 1e-12,
@@ -521,11 +538,18 @@ class ComputedTorqueController(Controller):
         self.kp = gain_matrix("kp", kp, self.n_joints)
         self.kv = gain_matrix("kv", kv, self.n_joints)
         self.reference = _Reference(reference, self.n_joints)
+        # optional one-call torque of the model (LagrangeControllerModel: compiled α τ' + β)
+        self._fast_torque = getattr(model, "computed_torque", None)
 
     def torques(self, state: MeasuredState) -> np.ndarray:
         self._check_state(state)
         qf, qf_dot = _flexible_state(self.model, state, "ComputedTorqueController")
         qd, qd_dot, qd_ddot = self.reference(state.t)
+        if self._fast_torque is not None:
+            tau = self._fast_torque(state.qr, state.qr_dot, qf, qf_dot, qd, qd_dot, qd_ddot,
+                                    self.kp, self.kv)
+            if tau is not None:
+                return tau
         tau_prime = qd_ddot + self.kp @ (qd - state.qr) + self.kv @ (qd_dot - state.qr_dot)
         fast = getattr(self.model, "alpha_beta", None)
         if fast is not None:  # e.g. LagrangeControllerModel: α, β in one pass

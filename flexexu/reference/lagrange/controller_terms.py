@@ -12,6 +12,7 @@ Partition (Ghosal 2010, L3): ``M = [[Mrr, Mrfᵀ], [Mrf, Mff]]`` with ``Mrf`` of
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,11 +25,15 @@ __all__ = [
     "ClosedLoopFrequencies",
     "CouplingInverses",
     "closed_loop_frequency_matrix",
+    "compiled_terms",
     "computed_torque",
     "computed_torque_terms",
+    "computed_torque_terms_numpy",
     "coupling_inverses",
     "inaccessible_coordinates",
+    "jit_enabled",
     "rigid_jacobian",
+    "spd_solve",
     "static_deflection",
 ]
 
@@ -78,23 +83,101 @@ def inaccessible_coordinates(model: ChainModel, q, rtol: float = 1e-10) -> np.nd
     return np.flatnonzero(norms <= rtol * max(norms.max(), 1e-300))
 
 
-def computed_torque_terms(model: ChainModel, q, qd) -> tuple[np.ndarray, np.ndarray]:
+def jit_enabled(jit: bool | None = None) -> bool:
+    """Whether the compiled controller terms are wanted: ``jit`` if given, else the
+    environment variable ``FLEXEXU_JIT`` (``0``, ``false``, ``no`` or ``off`` ask for the
+    numpy path; default on)."""
+    if jit is not None:
+        if not isinstance(jit, (bool, np.bool_)):
+            raise InputError(f"jit = {jit!r} must be True, False or None")
+        return bool(jit)
+    return os.environ.get("FLEXEXU_JIT", "1").strip().lower() not in ("0", "false", "no", "off")
+
+
+def compiled_terms(jit: bool | None = None):
+    """The module :mod:`flexexu.reference.lagrange.compiled` (numba kernels of M, C q̇, G and
+    α, β) if :func:`jit_enabled` and numba imports; else None (use the numpy path).
+
+    Raises InputError if ``jit=True`` but numba is not installed."""
+    if not jit_enabled(jit):
+        return None
+    try:
+        from flexexu.reference.lagrange import compiled  # imports numba (~0.3 s)
+    except ImportError as exc:
+        if jit:
+            raise InputError(f"jit = True needs numba ({exc}); pass jit=False") from exc
+        return None
+    return compiled
+
+
+def computed_torque_terms(model: ChainModel, q, qd, jit: bool | None = None
+                          ) -> tuple[np.ndarray, np.ndarray]:
     """α and β of the model-based law ``τ = α τ' + β`` (stage I, Ghosal 2010, L3,
     slide 70/117).
 
     ``α = Mrr − Mrfᵀ Mff⁻¹ Mrf``, ``β = Cr + Gr − Mrfᵀ Mff⁻¹ (Cf + Gf + K qf)``, with
     K qf including every spring, strain and damping force of the flexible block, and the
     joint springs and dampers added to β's joint part (they are part of the plant).
+
+    Parameters
+    ----------
+    model : ChainModel
+    q, qd : array_like (N,)
+        Coordinates and rates.
+    jit : bool, optional
+        True: the compiled kernels of :mod:`flexexu.reference.lagrange.compiled`; False: the
+        numpy path (:func:`computed_torque_terms_numpy`); None (default): compiled unless the
+        environment variable ``FLEXEXU_JIT=0``. Both agree to round-off.
+
+    Returns
+    -------
+    alpha : (n_r, n_r) ndarray
+        [kg m² (revolute joints), kg (prismatic)].
+    beta : (n_r,) ndarray
+        [N m or N].
     """
-    q = np.asarray(q, dtype=float)
-    qd = np.asarray(qd, dtype=float)
+    q = np.ascontiguousarray(model._check(q), dtype=float)
+    qd = np.ascontiguousarray(model._check(qd, "qd"), dtype=float)
+    fast = compiled_terms(jit)
+    if fast is not None:
+        nr = model.nr
+        out = fast.alpha_beta(model, q[:nr], qd[:nr], q[nr:], qd[nr:])
+        if out is not None:  # None: Mff not positive definite, LU below
+            return out
+    return computed_torque_terms_numpy(model, q, qd)
+
+
+def computed_torque_terms_numpy(model: ChainModel, q, qd) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`computed_torque_terms` on the numpy path (the reference of the compiled one), in
+    one pass: ``h = C q̇ + G + K (q − rest) + D q̇`` (with the exact-curvature force of a
+    stiffened model) and one solve with ``Mff`` (Cholesky; LU if it is not positive definite)
+    for ``[Mrf | h_f]``; α symmetrised. Arguments as there (q, qd float arrays (N,))."""
     t = model.dynamics(q, qd)
-    nr = model.nr
     h = t.c + t.G + model.elastic_forces(q) + model.damping_forces(qd)
-    X = np.linalg.solve(t.Mff, t.Mrf)  # Mff⁻¹ Mrf
-    alpha = t.Mrr - t.Mrf.T @ X
-    beta = h[:nr] - X.T @ h[nr:]
-    return alpha, beta
+    M, nr = t.M, model.nr
+    if model.nf == 0:
+        return M.copy(), h
+    rhs = np.empty((model.nf, nr + 1))
+    rhs[:, :nr] = M[nr:, :nr]
+    rhs[:, nr] = h[nr:]
+    y = M[nr:, :nr].T @ spd_solve(M[nr:, nr:], rhs)
+    alpha = M[:nr, :nr] - y[:, :nr]
+    return 0.5 * (alpha + alpha.T), h[:nr] - y[:, nr]
+
+
+_DPOSV = []
+
+
+def spd_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a⁻¹ b`` for a symmetric positive definite ``a`` (a mass matrix block): LAPACK's
+    Cholesky solver dposv, whose call costs a fifth of ``numpy.linalg.solve``'s on 8×8
+    blocks; LU (numpy) if ``a`` is not positive definite."""
+    if not _DPOSV:
+        from scipy.linalg.lapack import dposv  # imported on first use (start-up time)
+
+        _DPOSV.append(dposv)
+    _, x, info = _DPOSV[0](a, b)
+    return x if info == 0 else np.linalg.solve(a, b)
 
 
 def computed_torque(model: ChainModel, q, qd, qr_des, qrd_des, qrdd_des, Kp, Kv) -> np.ndarray:
