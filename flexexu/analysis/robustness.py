@@ -351,9 +351,15 @@ class TipProjection:
 
     def __call__(self, t: float, state: ArmState) -> MeasuredState:
         qf, qfd = self.flexible(state)
-        return MeasuredState.from_arrays(t, state.joint_angles.copy(), state.joint_rates.copy(),
-                                         qf, qfd, state.tip_position.copy(),
-                                         state.tip_velocity.copy())
+        return MeasuredState.from_arrays(t, _frozen(state.joint_angles), _frozen(state.joint_rates),
+                                         qf, qfd, _frozen(state.tip_position),
+                                         _frozen(state.tip_velocity))
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """``a`` itself if read-only (as :func:`flexexu.plant.spatial.read_arm_state` returns
+    them), else a copy: the measured state never aliases an array someone may change."""
+    return a if not a.flags.writeable else a.copy()
 
 
 def make_controller(model, reference, final_joints=None, end_point_target=None,

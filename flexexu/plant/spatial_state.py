@@ -170,7 +170,8 @@ def read_arm_state(model: Arm3DModel, configuration: str = "current",
     Reads the system's ODE2 coordinate vector and its rates once (two calls into Exudyn) and
     evaluates the kinematics in plain Python floats with the coordinate indices the builder
     stored (fast enough for every time step: the 3R arm in a few tens of µs); tests check
-    it against Exudyn's node and joint outputs.
+    it against Exudyn's node and joint outputs. The state's arrays are read-only views of
+    one array.
 
     Parameters
     ----------
@@ -202,6 +203,7 @@ def read_arm_state(model: Arm3DModel, configuration: str = "current",
     for length, hub, i in lay["link_tips"]:
         values += _link_tip_values(length, frames[hub], q, v, i)
     flat = np.array(values)
+    flat.flags.writeable = False  # the views may be shared (e.g. with a controller's state)
     n = len(joints)
     o = 2 * n + 6
     if time is None:
