@@ -77,7 +77,7 @@ def new_figure(width: float, height: float, nrows: int = 1, ncols: int = 1, *,
                                      "hspace": hspace / ax_h, "wspace": wspace / ax_w})
     if not squeeze:
         return fig, axes
-    return fig, (axes[0, 0] if axes.size == 1 else axes.reshape(-1))
+    return fig, (axes[0, 0] if axes.size == 1 else np.squeeze(axes))
 
 
 def plain_log_labels(axis) -> None:

@@ -40,6 +40,13 @@ def test_new_figure_places_axes_at_the_margins_in_inches(tmp_path):
     _check_png(path, (8.0, 6.0))
 
 
+def test_new_figure_squeezes_the_grid_like_pyplot():
+    assert new_figure(4.0, 3.0)[1].__class__.__name__ == "Axes"
+    assert new_figure(6.0, 3.0, 1, 3)[1].shape == (3,)
+    assert new_figure(6.0, 5.0, 2, 2)[1].shape == (2, 2)
+    assert new_figure(4.0, 3.0, squeeze=False)[1].shape == (1, 1)
+
+
 def test_new_figure_refuses_margins_wider_than_the_figure():
     with pytest.raises(InputError, match="no room"):
         new_figure(2.0, 2.0, left=1.5, right=0.6)
