@@ -77,3 +77,12 @@ def test_ideal_speedup_given_the_load():
     assert ideal_speedup(2, 2, 0.0) == pytest.approx(2.0)
     assert ideal_speedup(2, 2, 2.0) == pytest.approx(1.5)
     assert ideal_speedup(2, 1, 0.0) == pytest.approx(1.0)
+
+
+def test_parallel_capacity_is_a_positive_ratio():
+    # a measurement, not a speed: two busy loops deliver at most 2x the CPU per wall second
+    # of one on 2 cores (up to timer noise), and never nothing
+    from flexexu.bench.peers import parallel_capacity
+
+    c = parallel_capacity(loops=300_000)
+    assert 0.05 < c < 2.5

@@ -159,6 +159,7 @@ def run_benchmarks(
                                       else INHOUSE_ARRAY_END_TIME, t_array),
         "calls": (400 if quick else 2000) if calls is None else int(calls),
         "peer_end_time": QUICK_ARRAY_END_TIME if quick else 10.0,
+        "peer_repeats": max(repeats, 3),  # the array pair's alternating repeats
         "memory_elements": None if quick else 32,
         "arm_end_time": 1.2 if quick else 2.0,
         # (elements, profile) of the array rows that run the full 10 s also in quick mode
@@ -193,7 +194,7 @@ def run_benchmarks(
 
 #: Seconds of one repeat of each group on an idle 2-core machine (full, quick), from the CPU
 #: times of a measured run; the estimate printed before the suite starts.
-_GROUP_SECONDS = {"peer": (25.0, 9.0), "array": (95.0, 6.0), "slewing": (12.0, 2.0),
+_GROUP_SECONDS = {"peer": (25.0, 12.0), "array": (95.0, 6.0), "slewing": (12.0, 2.0),
                   "arm": (14.0, 3.0), "controller": (6.0, 2.0), "inhouse": (60.0, 9.0),
                   "sweep": (16.0, 6.0)}
 

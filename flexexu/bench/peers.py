@@ -150,7 +150,9 @@ def bench_array_peer(opts: dict, progress) -> list:
         if peer is None:
             return [BenchRow("peer", "array-8", "flexexu", status="not available",
                              note=f"peer script not found in {PEER_DIR}")]
-        pair = peer_pair("peer", "array-8", ours, peer, opts["repeats"], t_end, settings,
+        # the headline ratio: at least 3 alternating repeats also in quick mode (~1.3 s each)
+        pair = peer_pair("peer", "array-8", ours, peer, opts.get("peer_repeats", opts["repeats"]),
+                         t_end, settings,
                          "flexexu run solar-panel --variant flexible --no-plots (whole process)",
                          progress)
         rows += pair
@@ -221,6 +223,39 @@ SWEEP_FACTORS = ((0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3), (0.8, 0.9, 1.1, 1.2))
 SWEEP_DURATION = (4.0, 2.0)
 
 
+def _busy(loops: int) -> tuple:
+    """Pure-Python busy loop: (wall, CPU) seconds (a worker's function: module level)."""
+    w0, c0 = time.perf_counter(), time.process_time()
+    x = 0
+    for i in range(loops):
+        x += i
+    return time.perf_counter() - w0, time.process_time() - c0
+
+
+def parallel_capacity(loops: int = 4_000_000) -> float:
+    """Speed-up two processes get over one on this machine now: the same busy loop in this
+    process alone, then in this process and a fork-server worker at once; the ratio of the
+    CPU seconds delivered per wall second. About 2 on an idle 2-core machine; on a shared one
+    it shows what the scheduler grants (where each user's processes share a fixed CPU weight,
+    a second process adds little or nothing, whatever the load average says)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from flexexu.plant.spatial_run import start_worker_server
+
+    wall1, cpu1 = _busy(loops)
+    method = "forkserver" if start_worker_server() else "spawn"
+    with ProcessPoolExecutor(max_workers=1,
+                             mp_context=multiprocessing.get_context(method)) as pool:
+        pool.submit(int).result()  # worker up
+        w0 = time.perf_counter()
+        other = pool.submit(_busy, loops)
+        _, cpu_here = _busy(loops)
+        _, cpu_there = other.result()
+        wall2 = time.perf_counter() - w0
+    return ((cpu_here + cpu_there) / wall2) / (cpu1 / wall1)
+
+
 def ideal_speedup(processes: int, cores: int, other_load: float) -> float:
     """Wall speed-up of ``processes`` CPU-bound processes over one when ``other_load``
     runnable processes of other users share the ``cores`` (fair scheduling):
@@ -252,6 +287,8 @@ def bench_sweep(opts: dict, progress) -> list:
     start_sweep_workers(wait=True)
     startup = time.perf_counter() - w0
     hold_growth({"stiffness_factor": 1.0, "duration": 0.02})  # warm-up, not timed
+    progress("sweep: measuring the parallel capacity (two busy loops against one)")
+    capacity = [parallel_capacity()]
     rows, walls, outcomes = [], {}, {}
     cores = os.cpu_count() or 1
     for processes in (1, 2):
@@ -275,9 +312,13 @@ def bench_sweep(opts: dict, progress) -> list:
                      "ideal_speedup_given_load": ideal_speedup(2, cores, other)},
             note="simulation_sweep: this process and one worker (forked from the warm fork "
                  "server) share the cases" if processes > 1 else "simulation_sweep, serial"))
+    capacity.append(parallel_capacity())
     par = rows[-1].results
     par["speedup_wall"] = walls[1] / walls[2]
     par["speedup_vs_ideal"] = par["speedup_wall"] / par["ideal_speedup_given_load"]
+    # what two processes could gain at all while the sweeps ran (before, after)
+    par["parallel_capacity"] = capacity
+    par["speedup_vs_capacity"] = par["speedup_wall"] / (sum(capacity) / len(capacity))
     par["same_results_as_serial"] = outcomes[1] == outcomes[2]
     par["worker_startup_s"] = startup
     return rows
