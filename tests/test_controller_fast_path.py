@@ -104,7 +104,7 @@ def test_compiled_alpha_beta_and_torque_equal_the_numpy_path(controller_model):
     nr = m.nr
     fast, slow = LagrangeControllerModel(m, jit=True), LagrangeControllerModel(m, jit=False)
     assert fast._compiled is not None and slow._compiled is None
-    ref = lambda t: (np.sin([t, 2 * t, 3 * t]), np.cos([t, t, t]), np.ones(3) * t)  # noqa: E731
+    ref = lambda t: (np.sin([t, 2 * t, 3 * t]), np.cos([t, t, t]), np.ones(3) * t)
     laws = [ComputedTorqueController(cm, ref, (64.0, 50.0, 40.0), 32.0) for cm in (fast, slow)]
     for k, (q, qd) in enumerate(_states(m, 10, seed=13)):
         a1, b1 = computed_torque_terms(m, q, qd, jit=True)

@@ -33,8 +33,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from flexexu.errors import InputError, SolverError
 from flexexu._checks import require_int_at_least
+from flexexu.errors import InputError, SolverError
 
 __all__ = [
     "ComputedTorqueController",
@@ -679,6 +679,7 @@ class TwoStageController(Controller):
                 raise InputError(f"joints contains {j!r}; allowed 0..{self.n_joints - 1}")
             sel[int(j)] = 1.0
         self.selection = sel
+        self._all_selected = bool(np.all(sel == 1.0))
 
     def stage(self, t: float) -> int:
         """1 before the switch, 2 from ``switch_time`` on."""
@@ -689,7 +690,7 @@ class TwoStageController(Controller):
         if self.stage(state.t) == 1:
             return self.tracking.torques(state)
         tau_x = self.end_point.torques(state)
-        if np.all(self.selection == 1.0):
+        if self._all_selected:
             return tau_x
         return (1.0 - self.selection) * self.tracking.torques(state) + self.selection * tau_x
 

@@ -13,12 +13,13 @@ Partition (Ghosal 2010, L3): ``M = [[Mrr, Mrfᵀ], [Mrf, Mff]]`` with ``Mrf`` of
 from __future__ import annotations
 
 import os
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
-from flexexu.errors import InputError, SolverError
 from flexexu._checks import require_int_at_least, require_positive
+from flexexu.errors import InputError, SolverError
 from flexexu.reference.lagrange.model import ChainModel
 
 __all__ = [
@@ -98,14 +99,18 @@ def compiled_terms(jit: bool | None = None):
     """The module :mod:`flexexu.reference.lagrange.compiled` (numba kernels of M, C q̇, G and
     α, β) if :func:`jit_enabled` and numba imports; else None (use the numpy path).
 
-    Raises InputError if ``jit=True`` but numba is not installed."""
+    Raises InputError if ``jit=True`` but the kernels are unavailable (numba missing, or no
+    writable cache directory); with ``jit=None`` that is a RuntimeWarning and None."""
     if not jit_enabled(jit):
         return None
     try:
-        from flexexu.reference.lagrange import compiled  # imports numba (~0.3 s)
-    except ImportError as exc:
+        from flexexu.reference.lagrange import compiled  # imports numba (~0.2 s)
+    except (ImportError, RuntimeError, OSError) as exc:
         if jit:
-            raise InputError(f"jit = True needs numba ({exc}); pass jit=False") from exc
+            raise InputError(f"jit = True needs the compiled kernels ({exc}); pass jit=False") from exc
+        warnings.warn(f"compiled controller terms unavailable ({exc}): the numpy path runs "
+                      "(about 10x slower; FLEXEXU_JIT=0 silences this)", RuntimeWarning,
+                      stacklevel=2)
         return None
     return compiled
 
