@@ -69,7 +69,7 @@ def test_controller_rows_and_verdicts(report):
     t = by_name["controller_eval"]
     law = report.row("controller/law-amm2-spatial")
     assert t.value == law.us_per_call
-    assert t.verdict == ("met" if law.us_per_call <= 200.0 else "MISSED")
+    assert t.verdict == ("met" if law.us_per_call <= t.target.limit else "MISSED")
 
 
 def test_report_text_and_json(report):
