@@ -132,6 +132,33 @@ def test_compiled_path_of_a_rigid_and_a_planar_arm():
             assert _close(a1, a0) and _close(b1, b0)
 
 
+def test_ahead_of_time_and_njit_kernels_agree_with_the_numpy_path(controller_model):
+    """Both compiled forms of the control kernel: the one in use (ahead-of-time module where it
+    can be built) and numba's dispatcher."""
+    from flexexu.reference.lagrange import compiled
+    from flexexu.reference.lagrange._jit_kernels import control_kernel
+    from flexexu.reference.lagrange.controller_terms import computed_torque_terms_numpy
+
+    m = controller_model
+    data = compiled.packed(m)
+    kp, kv = np.diag([64.0, 50.0, 40.0]), 32.0 * np.eye(3)
+    for q, qd in _states(m, 5, seed=19):
+        x, ref = np.concatenate((q, qd)), np.concatenate((q[:3] + 0.1, qd[:3] - 0.2, q[:3]))
+        a0, b0 = computed_torque_terms_numpy(m, q, qd)
+        tau0 = a0 @ (ref[6:] + kp @ (ref[:3] - q[:3]) + kv @ (ref[3:6] - qd[:3])) + b0
+        for kernel in (compiled._control(), control_kernel):
+            a, b, tau, ok = kernel(x, ref, kp, kv, *data)
+            assert ok and _close(a, a0) and _close(b, b0) and _close(tau, tau0)
+
+
+def test_flexexu_jit_njit_selects_numbas_dispatcher(monkeypatch):
+    from flexexu.reference.lagrange import compiled
+
+    monkeypatch.setattr(compiled, "_CONTROL", [])
+    monkeypatch.setenv("FLEXEXU_JIT", "njit")
+    assert compiled.kernel_kind() == "njit"
+
+
 def test_flexexu_jit_0_selects_the_numpy_path(monkeypatch):
     from flexexu.errors import InputError
     from flexexu.reference.lagrange.controller_terms import compiled_terms, jit_enabled
@@ -144,3 +171,19 @@ def test_flexexu_jit_0_selects_the_numpy_path(monkeypatch):
     assert jit_enabled() and compiled_terms() is not None
     with pytest.raises(InputError, match="jit"):
         jit_enabled("yes")
+
+
+def test_the_ahead_of_time_kernel_loads_without_numba():
+    """Where the kernel could be built ahead of time, a process loads it without importing
+    numba (the point of building it: no 0.35 s numba start-up per process)."""
+    import subprocess
+    import sys
+
+    from flexexu.reference.lagrange import compiled
+
+    if compiled.kernel_kind() != "ahead-of-time":
+        pytest.skip("no ahead-of-time kernel here (no C compiler?): the njit path runs")
+    code = ("import sys; from flexexu.reference.lagrange import compiled; "
+            "print(compiled.kernel_kind(), 'numba' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["ahead-of-time", "False"]

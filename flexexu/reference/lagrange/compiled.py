@@ -19,23 +19,39 @@ term of a stiffened model) and, with the Cholesky factor ``L`` of ``Mff`` and
 formed. Results equal the numpy path to round-off (``tests/test_controller_fast_path.py``).
 
 A model is packed into plain arrays once (:func:`packed`, cached on the model); the kernels
-take only arrays. This module imports numba: import it only where the compiled path is used
-(:func:`flexexu.reference.lagrange.controller_terms.compiled_terms` does, unless the
-environment variable ``FLEXEXU_JIT=0`` asks for the numpy path). Compiled code is cached on
-disk (``cache=True``; numba falls back to a user-wide cache directory if the package's is not
-writable): the first call in a fresh environment compiles, later processes load the cache.
+(:mod:`flexexu.reference.lagrange._jit_kernels`) take only arrays. Which compiled code runs:
+
+1. the control kernel built ahead of time as a small extension module (``numba.pycc``, built
+   once per installation in a child process — 10–15 s CPU, needs a C compiler — and kept in the
+   package's ``__pycache__`` or, if that is not writable, ``~/.cache/flexexu``; file named by a
+   hash of the kernels' source, numba and Python): later processes load it in a millisecond,
+   without importing numba;
+2. if that cannot be built, numba's just-in-time dispatcher (``cache=True``): each process
+   then pays about 0.35 s CPU to import numba and load its cached code.
+
+``FLEXEXU_JIT=njit`` skips 1; ``FLEXEXU_JIT=0`` (see
+:func:`flexexu.reference.lagrange.controller_terms.compiled_terms`) selects the numpy path.
+This module imports neither numba nor a kernel until one is needed.
 """
 
 from __future__ import annotations
 
-import math
+import hashlib
+import importlib.machinery
+import importlib.metadata
+import importlib.util
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
 
-import numba
 import numpy as np
 
-__all__ = ["alpha_beta", "computed_torque", "packed", "terms"]
+__all__ = ["alpha_beta", "computed_torque", "kernel_kind", "packed", "terms"]
 
-_jit = numba.njit(cache=True, nogil=True)
+_CONTROL: list = []  # [callable, kind]: the control kernel chosen on first use
 
 # column indices of the per-coordinate tables
 _CI_T_FRAME, _CI_T_COL, _CI_W_FRAME, _CI_W_COL, _CI_P_FRAME, _CI_SHORT_FRAME = range(6)
@@ -131,8 +147,10 @@ def _pack(model) -> tuple:
 def terms(model, q, qd) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Compiled ``M`` (N, N), ``C q̇`` (N,), ``G`` (N,) and the elastic plus damping forces
     ``K (q − rest) + f_κ(q) + D q̇`` (N,) of ``model`` at (q, q̇) (array_like (N,))."""
+    from flexexu.reference.lagrange._jit_kernels import terms_kernel
+
     x = np.concatenate((q, qd), dtype=float)
-    return _terms_kernel(x, *packed(model))
+    return terms_kernel(x, *packed(model))
 
 
 def alpha_beta(model, qr, qr_dot, qf, qf_dot):
@@ -144,7 +162,7 @@ def alpha_beta(model, qr, qr_dot, qf, qf_dot):
     # types (read-only or strided inputs would each compile their own specialisation)
     x = np.concatenate((qr, qf, qr_dot, qf_dot), dtype=float)
     ref, gains = _zero_reference(model)
-    alpha, beta, _, ok = _control_kernel(x, ref, gains, gains, *packed(model))
+    alpha, beta, _, ok = _control()(x, ref, gains, gains, *packed(model))
     return (alpha, beta) if ok else None
 
 
@@ -156,7 +174,7 @@ def computed_torque(model, qr, qr_dot, qf, qf_dot, q_des, qd_des, qdd_des, kp, k
     ``kp``, ``kv`` as (n_r, n_r) float matrices (C order)."""
     x = np.concatenate((qr, qf, qr_dot, qf_dot), dtype=float)
     ref = np.concatenate((q_des, qd_des, qdd_des), dtype=float)
-    _, _, tau, ok = _control_kernel(x, ref, kp, kv, *packed(model))
+    _, _, tau, ok = _control()(x, ref, kp, kv, *packed(model))
     return tau if ok else None
 
 
@@ -168,358 +186,99 @@ def _zero_reference(model) -> tuple[np.ndarray, np.ndarray]:
     return z
 
 
-# ------------------------------------------------------------------------------- kernels
-# Plain loops only: numba's np.dot/np.linalg call BLAS/LAPACK, whose call overhead dwarfs
-# 3×3 products and an 8×8 Cholesky factorisation.
-@_jit
-def _poses(q, SI, SF, CF, H, n_frames, stiff):
-    """Frame origins (F, 3) and rotations (F, 3, 3), as ``ChainKinematics._pose_loop``."""
-    O = np.zeros((n_frames, 3))
-    R = np.zeros((n_frames, 3, 3))
-    R[0, 0, 0] = R[0, 1, 1] = R[0, 2, 2] = 1.0
-    b = np.empty((3, 3))
-    pos = np.empty(3)
-    for s in range(SI.shape[0]):
-        par, ch = SI[s, 1], SI[s, 2]
-        if SI[s, 0] == 0:  # joint step: Rot_x(α) Rot_z(θ) (revolute) or the constant rotation
-            i = SI[s, 3]
-            if SI[s, 4] == 1:
-                ang = q[i] + SF[s, 0]
-                ct, sn = math.cos(ang), math.sin(ang)
-                ca, sa = SF[s, 1], SF[s, 2]
-                b[0, 0], b[0, 1], b[0, 2] = ct, -sn, 0.0
-                b[1, 0], b[1, 1], b[1, 2] = ca * sn, ca * ct, -sa
-                b[2, 0], b[2, 1], b[2, 2] = sa * sn, sa * ct, ca
-                for a in range(3):
-                    pos[a] = SF[s, 3 + a]
-            else:
-                dq = q[i] + SF[s, 0]
-                for a in range(3):
-                    for c in range(3):
-                        b[a, c] = SF[s, 6 + 3 * a + c]
-                    pos[a] = SF[s, 3 + a] + SF[s, 15 + a] * dq
-        else:  # tip step: deflection, foreshortening, Rot_z(φz) Rot_y(φy)
-            v0, v1, w0, w1 = SI[s, 3], SI[s, 4], SI[s, 5], SI[s, 6]
-            dv, phz, dw, phy, short = 0.0, 0.0, 0.0, 0.0, 0.0
-            for k in range(v0, v1):
-                dv += CF[k, _CF_TIP_VALUE] * q[k]
-                phz += CF[k, _CF_TIP_SLOPE] * q[k]
-            for k in range(w0, w1):
-                dw += CF[k, _CF_TIP_VALUE] * q[k]
-                phy -= CF[k, _CF_TIP_SLOPE] * q[k]
-            if stiff:
-                for k in range(v0, v1):
-                    for j in range(v0, v1):
-                        short += q[k] * H[k, j] * q[j]
-                for k in range(w0, w1):
-                    for j in range(w0, w1):
-                        short += q[k] * H[k, j] * q[j]
-            cz, sz, cy, sy = math.cos(phz), math.sin(phz), math.cos(phy), math.sin(phy)
-            b[0, 0], b[0, 1], b[0, 2] = cz * cy, -sz, cz * sy
-            b[1, 0], b[1, 1], b[1, 2] = sz * cy, cz, sz * sy
-            b[2, 0], b[2, 1], b[2, 2] = -sy, 0.0, cy
-            pos[0], pos[1], pos[2] = SF[s, 0] - 0.5 * short, dv, dw
-        for a in range(3):
-            o = O[par, a]
-            for c in range(3):
-                o += R[par, a, c] * pos[c]
-                R[ch, a, c] = R[par, a, 0] * b[0, c] + R[par, a, 1] * b[1, c] + R[par, a, 2] * b[2, c]
-            O[ch, a] = o
-    return O, R
+def kernel_kind() -> str:
+    """Which control kernel runs: ``"ahead-of-time"`` or ``"njit"`` (chosen on first use)."""
+    _control()
+    return _CONTROL[1]
 
 
-@_jit
-def _screws(q, qd, O, R, CI, CF, H, anc, stiff):
-    """Coordinate screws Tbar, W (N, 3), their rates and the frame angular velocities (F, 3),
-    as ``ChainKinematics.screws`` (cross products written out: no array views in loops)."""
-    n, nf = q.shape[0], O.shape[0]
-    Tb = np.empty((n, 3))
-    W = np.empty((n, 3))
-    hq = np.zeros(n)
-    hqd = np.zeros(n)
-    for k in range(n):
-        tf, tc, wf, wc, pf = CI[k, 0], CI[k, 1], CI[k, 2], CI[k, 3], CI[k, 4]
-        ta, wa = CF[k, _CF_T_AMP], CF[k, _CF_W_AMP]
-        w0, w1, w2 = wa * R[wf, 0, wc], wa * R[wf, 1, wc], wa * R[wf, 2, wc]
-        ox, oy, oz = O[pf, 0], O[pf, 1], O[pf, 2]
-        t0 = ta * R[tf, 0, tc] + (oy * w2 - oz * w1)  # T + P × W
-        t1 = ta * R[tf, 1, tc] + (oz * w0 - ox * w2)
-        t2 = ta * R[tf, 2, tc] + (ox * w1 - oy * w0)
-        sf = CI[k, _CI_SHORT_FRAME]
-        if stiff and sf >= 0:  # the foreshortening moves the tip back along x_L
-            h, hd = 0.0, 0.0
-            for j in range(n):
-                h += H[k, j] * q[j]
-                hd += H[k, j] * qd[j]
-            hq[k], hqd[k] = h, hd
-            t0, t1, t2 = t0 - h * R[sf, 0, 0], t1 - h * R[sf, 1, 0], t2 - h * R[sf, 2, 0]
-        Tb[k, 0], Tb[k, 1], Tb[k, 2] = t0, t1, t2
-        W[k, 0], W[k, 1], W[k, 2] = w0, w1, w2
-    omega = np.zeros((nf, 3))
-    Od = np.zeros((nf, 3))
-    for f in range(nf):
-        for k in range(n):
-            m = anc[f, k] * qd[k]
-            if m != 0.0:
-                for a in range(3):
-                    omega[f, a] += m * W[k, a]
-                    Od[f, a] += m * Tb[k, a]
-        o0, o1, o2 = omega[f, 0], omega[f, 1], omega[f, 2]
-        Od[f, 0] += o1 * O[f, 2] - o2 * O[f, 1]
-        Od[f, 1] += o2 * O[f, 0] - o0 * O[f, 2]
-        Od[f, 2] += o0 * O[f, 1] - o1 * O[f, 0]
-    Tbd = np.empty((n, 3))
-    Wd = np.empty((n, 3))
-    for k in range(n):
-        tf, tc, wf, wc, pf = CI[k, 0], CI[k, 1], CI[k, 2], CI[k, 3], CI[k, 4]
-        ta, wa = CF[k, _CF_T_AMP], CF[k, _CF_W_AMP]
-        o0, o1, o2 = omega[wf, 0], omega[wf, 1], omega[wf, 2]
-        d0, d1, d2 = R[wf, 0, wc], R[wf, 1, wc], R[wf, 2, wc]
-        u0, u1, u2 = wa * (o1 * d2 - o2 * d1), wa * (o2 * d0 - o0 * d2), wa * (o0 * d1 - o1 * d0)
-        o0, o1, o2 = omega[tf, 0], omega[tf, 1], omega[tf, 2]
-        d0, d1, d2 = R[tf, 0, tc], R[tf, 1, tc], R[tf, 2, tc]
-        t0, t1, t2 = ta * (o1 * d2 - o2 * d1), ta * (o2 * d0 - o0 * d2), ta * (o0 * d1 - o1 * d0)
-        # Ṫbar = Ṫ + Ṗ × W + P × Ẇ
-        v0, v1, v2 = Od[pf, 0], Od[pf, 1], Od[pf, 2]
-        w0, w1, w2 = W[k, 0], W[k, 1], W[k, 2]
-        t0 += v1 * w2 - v2 * w1
-        t1 += v2 * w0 - v0 * w2
-        t2 += v0 * w1 - v1 * w0
-        v0, v1, v2 = O[pf, 0], O[pf, 1], O[pf, 2]
-        t0 += v1 * u2 - v2 * u1
-        t1 += v2 * u0 - v0 * u2
-        t2 += v0 * u1 - v1 * u0
-        sf = CI[k, _CI_SHORT_FRAME]
-        if stiff and sf >= 0:  # −(H q̇)_k e_x − (H q)_k ω × e_x
-            o0, o1, o2 = omega[sf, 0], omega[sf, 1], omega[sf, 2]
-            d0, d1, d2 = R[sf, 0, 0], R[sf, 1, 0], R[sf, 2, 0]
-            h, hd = hq[k], hqd[k]
-            t0 -= hd * d0 + h * (o1 * d2 - o2 * d1)
-            t1 -= hd * d1 + h * (o2 * d0 - o0 * d2)
-            t2 -= hd * d2 + h * (o0 * d1 - o1 * d0)
-        Tbd[k, 0], Tbd[k, 1], Tbd[k, 2] = t0, t1, t2
-        Wd[k, 0], Wd[k, 1], Wd[k, 2] = u0, u1, u2
-    return Tb, W, Tbd, Wd, omega
+def _control():
+    if not _CONTROL:
+        fn = None
+        if os.environ.get("FLEXEXU_JIT", "").strip().lower() != "njit":
+            fn = _ahead_of_time_kernel()
+        if fn is not None:
+            _CONTROL[:] = [fn, "ahead-of-time"]
+        else:
+            from flexexu.reference.lagrange._jit_kernels import control_kernel
+
+            _CONTROL[:] = [control_kernel, "njit"]
+    return _CONTROL[0]
 
 
-@_jit
-def _particle_sums(q, qd, O, R, Tb, W, Tbd, Wd, omega, anc, PI, PC, PF, coef, HC, OI, grav,
-                   stiff):
-    """M (upper triangle), C q̇ and G summed over the virtual particles (see the module
-    docstring; ``ChainModel._particles`` and ``stiffened_rest`` for the Jacobians). Row p of
-    ``PC`` lists the PI[p, 3] coordinates that move particle p, ascending (its other columns
-    of J are zero): those moving its frame (``anc`` 1) and its own beam's."""
-    n, P = q.shape[0], PI.shape[0]
-    M = np.zeros((n, n))
-    c = np.zeros(n)
-    G = np.zeros(n)
-    J = np.zeros((n, 3))
-    r = np.empty(3)
-    n_own = OI.shape[0]
-    hq = np.zeros(n_own)
-    hqd = np.zeros(n_own)
-    qo = np.empty(n_own)  # the own-beam coordinates and rates, gathered once
-    qdo = np.empty(n_own)
-    for i in range(n_own):
-        qo[i], qdo[i] = q[OI[i, 0]], qd[OI[i, 0]]
-    for p in range(P):
-        f, o0, o1, m = PI[p, 0], PI[p, 1], PI[p, 2], PI[p, 3]
-        sig, z0 = PF[p, 0], PF[p, 1]
-        r[0], r[1], r[2] = PF[p, 2], PF[p, 3], PF[p, 4]
-        for i in range(o0, o1):
-            r[OI[i, 2]] += coef[p, i] * qo[i]
-        if stiff:
-            sh = 0.0
-            for i in range(o0, o1):
-                h, hd = 0.0, 0.0
-                for j in range(o0, o1):
-                    h += HC[p, i, j] * qo[j]
-                    hd += HC[p, i, j] * qdo[j]
-                hq[i], hqd[i] = h, hd
-                sh += h * qo[i]
-            r[0] -= 0.5 * sh
-        x0, x1, x2 = r[0], r[1], r[2]
-        p0 = z0 * O[f, 0] + R[f, 0, 0] * x0 + R[f, 0, 1] * x1 + R[f, 0, 2] * x2  # ρ
-        p1 = z0 * O[f, 1] + R[f, 1, 0] * x0 + R[f, 1, 1] * x1 + R[f, 1, 2] * x2
-        p2 = z0 * O[f, 2] + R[f, 2, 0] * x0 + R[f, 2, 1] * x1 + R[f, 2, 2] * x2
-        # J: screw part z0 Tbar_k − ρ × W_k of the coordinates moving the frame (anc = 0 for
-        # the own beam's coordinates), then the own beam's deflection and foreshortening
-        for t in range(m):
-            k = PC[p, t]
-            mk = anc[f, k]
-            J[k, 0] = mk * (z0 * Tb[k, 0] - (p1 * W[k, 2] - p2 * W[k, 1]))
-            J[k, 1] = mk * (z0 * Tb[k, 1] - (p2 * W[k, 0] - p0 * W[k, 2]))
-            J[k, 2] = mk * (z0 * Tb[k, 2] - (p0 * W[k, 1] - p1 * W[k, 0]))
-        for i in range(o0, o1):
-            col, fr, d = OI[i, 0], OI[i, 1], OI[i, 2]
-            cp = coef[p, i]
-            h = hq[i] if stiff else 0.0
-            for a in range(3):
-                J[col, a] += cp * R[fr, a, d] - h * R[fr, a, 0]
-        v0, v1, v2 = 0.0, 0.0, 0.0  # ṗ = J q̇
-        for t in range(m):
-            k = PC[p, t]
-            v0 += J[k, 0] * qd[k]
-            v1 += J[k, 1] * qd[k]
-            v2 += J[k, 2] * qd[k]
-        # bias acceleration J̇ q̇: own beam ω × (R e_d φ − R e_x Hq) − R e_x Hq̇, then the
-        # screw part z0 Ṫbar_k − ρ × Ẇ_k − ṗ × W_k
-        a0, a1, a2 = 0.0, 0.0, 0.0
-        for i in range(o0, o1):
-            col, fr, d = OI[i, 0], OI[i, 1], OI[i, 2]
-            u, cp = qd[col], coef[p, i]
-            h, hd = (hq[i], hqd[i]) if stiff else (0.0, 0.0)
-            e0 = cp * R[fr, 0, d] - h * R[fr, 0, 0]
-            e1 = cp * R[fr, 1, d] - h * R[fr, 1, 0]
-            e2 = cp * R[fr, 2, d] - h * R[fr, 2, 0]
-            w0, w1, w2 = omega[fr, 0], omega[fr, 1], omega[fr, 2]
-            a0 += u * (w1 * e2 - w2 * e1 - hd * R[fr, 0, 0])
-            a1 += u * (w2 * e0 - w0 * e2 - hd * R[fr, 1, 0])
-            a2 += u * (w0 * e1 - w1 * e0 - hd * R[fr, 2, 0])
-        for t in range(m):
-            k = PC[p, t]
-            u = anc[f, k] * qd[k]
-            if u != 0.0:
-                a0 += u * (z0 * Tbd[k, 0] + Wd[k, 1] * p2 - Wd[k, 2] * p1
-                           + W[k, 1] * v2 - W[k, 2] * v1)
-                a1 += u * (z0 * Tbd[k, 1] + Wd[k, 2] * p0 - Wd[k, 0] * p2
-                           + W[k, 2] * v0 - W[k, 0] * v2)
-                a2 += u * (z0 * Tbd[k, 2] + Wd[k, 0] * p1 - Wd[k, 1] * p0
-                           + W[k, 0] * v1 - W[k, 1] * v0)
-        g0, g1, g2 = sig * z0 * grav[0], sig * z0 * grav[1], sig * z0 * grav[2]
-        a0, a1, a2 = sig * a0, sig * a1, sig * a2
-        for t in range(m):
-            k = PC[p, t]
-            j0, j1, j2 = J[k, 0], J[k, 1], J[k, 2]
-            c[k] += j0 * a0 + j1 * a1 + j2 * a2
-            G[k] -= j0 * g0 + j1 * g1 + j2 * g2
-            s0, s1, s2 = sig * j0, sig * j1, sig * j2
-            for t2 in range(t, m):
-                l = PC[p, t2]
-                M[k, l] += s0 * J[l, 0] + s1 * J[l, 1] + s2 * J[l, 2]
-    return M, c, G
+def _aot_name() -> str:
+    """Module name of the ahead-of-time kernel: a hash of what the build depends on."""
+    src = Path(__file__).with_name("_jit_kernels.py").read_bytes()
+    try:
+        numba_version = importlib.metadata.version("numba")
+    except importlib.metadata.PackageNotFoundError:
+        numba_version = "none"
+    key = b"|".join([src, numba_version.encode(), sys.version.encode(),
+                     platform.machine().encode(), np.__version__.encode()])
+    return "_flexexu_control_" + hashlib.sha256(key).hexdigest()[:16]
 
 
-@_jit
-def _forces(q, qd, NN, CF, wei, D12, CR, has_damping):
-    """``K (q − rest) + f_κ(q) + D q̇`` (N,), as ``ChainModel.elastic_forces`` plus
-    ``damping_forces``; ``f_κ`` is ``ChainModel._curvature_terms``' force."""
-    n = q.shape[0]
-    K, D = NN[1], NN[2]
-    e = np.zeros(n)
-    for k in range(n):
-        s = 0.0
-        for j in range(n):
-            s += K[k, j] * (q[j] - CF[j, _CF_REST])
-        if has_damping:
-            for j in range(n):
-                s += D[k, j] * qd[j]
-        e[k] = s
-    d1, d2 = D12[0], D12[1]
-    for i in range(wei.shape[0]):
-        c0, c1 = CR[i, 0], CR[i, 1]
-        v1, v2 = 0.0, 0.0
-        for k in range(c0, c1):
-            v1 += d1[i, k] * q[k]
-            v2 += d2[i, k] * q[k]
-        a = wei[i] * v2 * v1
-        for k in range(c0, c1):
-            e[k] += a * v1 * d2[i, k] + a * v2 * d1[i, k]
-    return e
+def _aot_dirs() -> list[Path]:
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "flexexu"
+    return [Path(__file__).with_name("__pycache__"), cache]
 
 
-@_jit
-def _evaluate(q, qd, SI, SF, CI, CF, NN, anc, PI, PC, PF, coef, HC, OI, wei, D12, CR, grav, flags):
-    """M (N, N) with rotor inertias, C q̇, G and the elastic plus damping forces (N,)."""
-    n = q.shape[0]
-    stiff = flags[2] == 1
-    O, R = _poses(q, SI, SF, CF, NN[0], flags[1], stiff)
-    Tb, W, Tbd, Wd, omega = _screws(q, qd, O, R, CI, CF, NN[0], anc, stiff)
-    M, c, G = _particle_sums(q, qd, O, R, Tb, W, Tbd, Wd, omega, anc, PI, PC, PF, coef, HC,
-                             OI, grav, stiff)
-    for k in range(n):
-        M[k, k] += CF[k, _CF_ROTOR]
-        for l in range(k + 1, n):  # PC rows ascending: the sums sit in the upper triangle
-            M[l, k] = M[k, l]
-    e = _forces(q, qd, NN, CF, wei, D12, CR, flags[3] == 1)
-    return M, c, G, e
+def _ahead_of_time_kernel():
+    """The ``control`` function of the ahead-of-time module: loaded, or built first (in a child
+    process, under a file lock); None if it cannot be built (no compiler, no numba.pycc)."""
+    name = _aot_name()
+    suffix = importlib.machinery.EXTENSION_SUFFIXES[0]
+    for folder in _aot_dirs():
+        path = folder / (name + suffix)
+        if path.is_file():
+            return _load(name, path)
+    for folder in _aot_dirs():
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            if not os.access(folder, os.W_OK):
+                continue
+            return _build_and_load(folder, name, suffix)
+        except OSError:
+            continue
+    return None
 
 
-@_jit
-def _terms_kernel(x, SI, SF, CI, CF, NN, anc, PI, PC, PF, coef, HC, OI, wei, D12, CR, grav, flags):
-    n = x.shape[0] // 2
-    return _evaluate(x[:n], x[n:], SI, SF, CI, CF, NN, anc, PI, PC, PF, coef, HC, OI, wei, D12, CR,
-                     grav, flags)
+def _build_and_load(folder: Path, name: str, suffix: str):
+    path, failed = folder / (name + suffix), folder / (name + ".failed")
+    with open(folder / (name + ".lock"), "w") as lock:
+        try:
+            import fcntl
+
+            fcntl.flock(lock, fcntl.LOCK_EX)  # one build at a time; the others wait and load
+        except ImportError:  # no fcntl (Windows): concurrent builds replace atomically
+            pass
+        if not path.is_file() and not failed.is_file():
+            with tempfile.TemporaryDirectory(dir=folder) as tmp:
+                root = str(Path(__file__).resolve().parents[3])  # the folder holding flexexu/
+                env = dict(os.environ, PYTHONWARNINGS="ignore",
+                           PYTHONPATH=os.pathsep.join(filter(None, [root, os.environ.get(
+                               "PYTHONPATH")])))
+                cmd = [sys.executable, "-m", "flexexu.reference.lagrange._jit_kernels", tmp, name]
+                try:
+                    run = subprocess.run(cmd, check=False, capture_output=True, text=True,
+                                         env=env, timeout=1800)
+                    log = run.stdout[-2000:] + run.stderr[-4000:]
+                    ok = run.returncode == 0
+                except (subprocess.SubprocessError, OSError) as exc:
+                    log, ok = str(exc), False
+                built = Path(tmp) / (name + suffix)
+                if ok and built.is_file():
+                    os.replace(built, path)
+                else:  # remembered: later processes go straight to the njit path
+                    failed.write_text(log or "build failed")
+    return _load(name, path) if path.is_file() else None
 
 
-@_jit
-def _control_kernel(x, ref, kp, kv, SI, SF, CI, CF, NN, anc, PI, PC, PF, coef, HC, OI, wei, D12, CR,
-                    grav, flags):
-    """α, β, ``τ = α (q̈_d + Kp (q_d − q_r) + Kv (q̇_d − q̇_r)) + β`` and True, or False if
-    ``Mff`` is not positive definite; ``x = (q, q̇)``, ``ref = (q_d, q̇_d, q̈_d)``. (One kernel
-    for both uses: each compiled entry point costs seconds in a fresh environment.)"""
-    n, nr = x.shape[0] // 2, flags[0]
-    q, qd = x[:n], x[n:]
-    alpha, beta, ok = _schur(q, qd, SI, SF, CI, CF, NN, anc, PI, PC, PF, coef, HC, OI, wei, D12,
-                             CR, grav, flags)
-    tp = np.empty(nr)
-    for a in range(nr):
-        s = ref[2 * nr + a]
-        for b in range(nr):
-            s += kp[a, b] * (ref[b] - q[b]) + kv[a, b] * (ref[nr + b] - qd[b])
-        tp[a] = s
-    tau = np.empty(nr)
-    for a in range(nr):
-        s = beta[a]
-        for b in range(nr):
-            s += alpha[a, b] * tp[b]
-        tau[a] = s
-    return alpha, beta, tau, ok
-
-
-@_jit
-def _schur(q, qd, SI, SF, CI, CF, NN, anc, PI, PC, PF, coef, HC, OI, wei, D12, CR, grav, flags):
-    """α, β and True, or zeros and False if ``Mff`` is not positive definite."""
-    n, nr = q.shape[0], flags[0]
-    nf = n - nr
-    M, c, G, e = _evaluate(q, qd, SI, SF, CI, CF, NN, anc, PI, PC, PF, coef, HC, OI, wei, D12,
-                           CR, grav, flags)
-    h = np.empty(n)
-    for k in range(n):
-        h[k] = c[k] + G[k] + e[k]
-    alpha = np.zeros((nr, nr))
-    beta = np.empty(nr)
-    for a in range(nr):
-        beta[a] = h[a]
-    # Cholesky factor L of Mff
-    L = np.zeros((nf, nf))
-    for j in range(nf):
-        s = M[nr + j, nr + j]
-        for k in range(j):
-            s -= L[j, k] * L[j, k]
-        if not s > 0.0:
-            return alpha, beta, False
-        L[j, j] = math.sqrt(s)
-        for i in range(j + 1, nf):
-            t = M[nr + i, nr + j]
-            for k in range(j):
-                t -= L[i, k] * L[j, k]
-            L[i, j] = t / L[j, j]
-    # Y = L⁻¹ [Mrf | hf] by forward substitution
-    Y = np.empty((nf, nr + 1))
-    for col in range(nr + 1):
-        for i in range(nf):
-            t = M[nr + i, col] if col < nr else h[nr + i]
-            for k in range(i):
-                t -= L[i, k] * Y[k, col]
-            Y[i, col] = t / L[i, i]
-    for a in range(nr):
-        for b_ in range(a, nr):
-            s = M[a, b_]
-            for i in range(nf):
-                s -= Y[i, a] * Y[i, b_]
-            alpha[a, b_] = s
-            alpha[b_, a] = s
-        for i in range(nf):
-            beta[a] -= Y[i, a] * Y[i, nr]
-    return alpha, beta, True
+def _load(name: str, path: Path):
+    try:
+        spec = importlib.util.spec_from_file_location(name, path)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        return module.control
+    except (ImportError, OSError, AttributeError):
+        return None

@@ -97,14 +97,17 @@ def jit_enabled(jit: bool | None = None) -> bool:
 
 def compiled_terms(jit: bool | None = None):
     """The module :mod:`flexexu.reference.lagrange.compiled` (numba kernels of M, C q̇, G and
-    α, β) if :func:`jit_enabled` and numba imports; else None (use the numpy path).
+    α, β) with its kernel loaded, if :func:`jit_enabled` and it loads; else None (use the
+    numpy path).
 
     Raises InputError if ``jit=True`` but the kernels are unavailable (numba missing, or no
     writable cache directory); with ``jit=None`` that is a RuntimeWarning and None."""
     if not jit_enabled(jit):
         return None
     try:
-        from flexexu.reference.lagrange import compiled  # imports numba (~0.2 s)
+        from flexexu.reference.lagrange import compiled
+
+        compiled.kernel_kind()  # loads (or builds once) the kernel now
     except (ImportError, RuntimeError, OSError) as exc:
         if jit:
             raise InputError(f"jit = True needs the compiled kernels ({exc}); pass jit=False") from exc
