@@ -45,7 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from flexexu.errors import InputError
-from flexexu._checks import require_finite, require_positive
+from flexexu._checks import require_finite, require_positive, require_steps
 from flexexu.control.trajectory import RestToRest
 
 __all__ = [
@@ -196,13 +196,11 @@ def joint_accelerations(q, qd, acceleration, geometry: ArmGeometry | None = None
 
 
 class _Ops:
-    """The elementary functions of the closed-form path formulas: math for floats, numpy for
-    arrays (the same formulas serve the per-step and the tabulated reference)."""
+    """sin and cos for the closed-form rate formulas: math's for floats, numpy's for arrays
+    (the same formulas serve the per-step and the tabulated reference)."""
 
     def __init__(self, lib) -> None:
-        self.sin, self.cos, self.hypot = lib.sin, lib.cos, lib.hypot
-        self.atan2 = getattr(lib, "atan2", None) or lib.arctan2
-        self.acos = getattr(lib, "acos", None) or lib.arccos
+        self.sin, self.cos = lib.sin, lib.cos
 
 
 _MATH, _NUMPY = _Ops(math), _Ops(np)
@@ -210,7 +208,8 @@ _MATH, _NUMPY = _Ops(math), _Ops(np)
 
 def _path_rates(t1, t2, t3, v, acc, g: ArmGeometry, m: _Ops):
     """(q̇, q̈) in closed form at joint angles (t1, t2, t3) from the tip's Ẋ and Ẍ (3-sequences
-    of floats, or of arrays with ``m = _NUMPY``), and det = l2 l3 sin θ3 of the planar block.
+    of floats, or of arrays with ``m = _NUMPY``); the planar block's det = l2 l3 sin θ3 must
+    not vanish (the callers check θ3).
 
     q̇1 = (−s1 Ẋx + c1 Ẋy)/ρ (the tangential row of J); (q̇2, q̇3) solve the radial and
     vertical rows ``[[r2, r3], [z2, z3]]``; q̈ the same with Ẍ − J̇ q̇.
@@ -235,7 +234,7 @@ def _path_rates(t1, t2, t3, v, acc, g: ArmGeometry, m: _Ops):
     # J̇ q̇ (as _jdot_qdot)
     jx = -c1 * w1**2 * rho - 2.0 * s1 * w1 * rho_t + c1 * rho_tt
     jy = -s1 * w1**2 * rho + 2.0 * c1 * w1 * rho_t + s1 * rho_tt
-    return (w1, w2, w3), solve(acc[0] - jx, acc[1] - jy, acc[2] - zeta_tt), det
+    return (w1, w2, w3), solve(acc[0] - jx, acc[1] - jy, acc[2] - zeta_tt)
 
 
 def _joint_path(x, v, acc, g: ArmGeometry, elbow: str) -> tuple[tuple, tuple, tuple]:
@@ -243,7 +242,7 @@ def _joint_path(x, v, acc, g: ArmGeometry, elbow: str) -> tuple[tuple, tuple, tu
     t1, t2, t3 = _inverse(x[0], x[1], x[2], g, elbow, x)
     if t3 == 0.0 or abs(t3) == math.pi:
         raise InputError(f"point = {x!r} is at an elbow singularity (sin θ3 = 0)")
-    qd, qdd, _ = _path_rates(t1, t2, t3, v, acc, g, _MATH)
+    qd, qdd = _path_rates(t1, t2, t3, v, acc, g, _MATH)
     return (t1, t2, t3), qd, qdd
 
 
@@ -262,7 +261,7 @@ def _joint_path_arrays(x, v, acc, g: ArmGeometry, elbow: str) -> tuple:
     t1 = np.arctan2(py, px)
     if np.any((t3 == 0.0) | (np.abs(t3) == math.pi)):
         raise InputError("the path reaches an elbow singularity (sin θ3 = 0)")
-    qd, qdd, _ = _path_rates(t1, t2, t3, v.T, acc.T, g, _NUMPY)
+    qd, qdd = _path_rates(t1, t2, t3, v.T, acc.T, g, _NUMPY)
     return (np.column_stack([t1, t2, t3]), np.column_stack(qd), np.column_stack(qdd))
 
 
@@ -464,12 +463,7 @@ class HelixJointReference:
         start_time : float
             First time [s]. 0.
         """
-        step = require_positive("step", step)
-        start_time = require_finite("start_time", start_time)
-        end_time = require_finite("end_time", end_time)
-        count = max(0, math.ceil((end_time - start_time) / step - 1e-9)) + 1
-        if count > 10**7:
-            raise InputError(f"step = {step!r} gives {count} grid times; allowed: <= 1e7")
+        count = require_steps(end_time, step, start_time, step_name="step") + 1
         times = start_time + np.arange(count) * step
         x, v, acc = self.task.path(times)
         columns = (*_joint_path_arrays(x, v, acc, self.geometry, self.elbow), x, v, acc)
