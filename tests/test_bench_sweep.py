@@ -57,6 +57,7 @@ def test_serial_and_single_case_run_here():
     assert out == [(os.getpid(), 9)]
     out = parameter_variation(_pid_case, {"x": [1, 2]}, processes=1, function_data={"offset": 0})
     assert [p for p, _ in out] == [os.getpid()] * 2
+    assert parameter_variation(_pid_case, {"x": []}, processes=2) == []
 
 
 def test_an_error_in_a_case_is_raised():

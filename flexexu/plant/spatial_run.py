@@ -265,7 +265,7 @@ def parameter_variation(function, values: dict, processes: int = 2, use_mpi: boo
             parameterFunctionData=dict(function_data or {}))
         return list(results)
     calls = [{name: v, "functionData": dict(function_data or {})} for v in grid]
-    if processes == 1 or len(calls) == 1:
+    if processes == 1 or len(calls) <= 1:
         return [function(c) for c in calls]
     return _shared_run(function, calls, min(processes, len(calls)) - 1, tuple(preload))
 
