@@ -118,12 +118,14 @@ def _plot_strains(flex, out: Path, files: list) -> None:
                 ax.hlines([level, -level], a, b, colors="k", lw=0.8, ls="--")
             ours = flex.max_strain_microstrain.get(stage, {}).get(name)
             if ours is not None:
+                # a short stage's label is lifted and ends at its window (leader line), so it
+                # stays clear of the next stage's label
+                wide = b - a > 0.05 * r.t[-1]
                 ax.annotate(f"{stage[-1] if stage != 'joint1_first' else '1*'}: max {ours:.0f}",
                             (0.5 * (a + b), 1.0), xycoords=("data", "axes fraction"),
-                            xytext=(0, 2 if b - a > 0.05 * r.t[-1] else 12),
-                            textcoords="offset points", ha="center", va="bottom", fontsize=7,
-                            arrowprops=None if b - a > 0.05 * r.t[-1] else {"arrowstyle": "-",
-                                                                            "lw": 0.5})
+                            xytext=(0, 2) if wide else (2, 12), textcoords="offset points",
+                            ha="center" if wide else "right", va="bottom", fontsize=7,
+                            arrowprops=None if wide else {"arrowstyle": "-", "lw": 0.5})
         ax.set_ylabel(f"strain at gauge, {name} [µε]")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7, loc="lower right")
