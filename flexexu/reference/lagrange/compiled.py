@@ -26,8 +26,9 @@ A model is packed into plain arrays once (:func:`packed`, cached on the model); 
    package's ``__pycache__`` or, if that is not writable, ``~/.cache/flexexu``; file named by a
    hash of the kernels' source, numba and Python): later processes load it in a millisecond,
    without importing numba;
-2. if that cannot be built, numba's just-in-time dispatcher (``cache=True``): each process
-   then pays about 0.35 s CPU to import numba and load its cached code.
+2. if that cannot be built (remembered in a ``.failed`` file beside it, holding the build's
+   output; delete it to try again), numba's just-in-time dispatcher (``cache=True``): each
+   process then pays about 0.35 s CPU to import numba and load its cached code.
 
 ``FLEXEXU_JIT=njit`` skips 1; ``FLEXEXU_JIT=0`` (see
 :func:`flexexu.reference.lagrange.controller_terms.compiled_terms`) selects the numpy path.
