@@ -270,3 +270,17 @@ def test_tip_projection_equals_the_map_by_map_projection():
     np.testing.assert_allclose(qf, np.concatenate(want), rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(qfd, np.concatenate(want_d), rtol=1e-12, atol=1e-15)
     assert qf.size == 8 and np.all(np.abs(qf) > 0)
+
+
+def test_simulate_arm_times_its_per_step_python():
+    # the timings dict counts every step start (also the step of the final state) and
+    # charges it CPU time of this thread: more than nothing, less than the whole solve's
+    import time
+
+    model = build_plant(ClosedLoopSetup(), HelixJointReference(HelixTask()).start)
+    timings: dict = {}
+    c0 = time.process_time()
+    simulate_arm(model, 0.05, torque_law=lambda t, s: (0.0, 0.0, 0.0), timings=timings)
+    cpu = time.process_time() - c0
+    assert timings["python_steps"] == 50
+    assert 0.0 < timings["python_cpu_s"] < cpu

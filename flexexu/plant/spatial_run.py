@@ -73,6 +73,7 @@ def simulate_arm(
     quiet: bool = False,
     solution_file=None,
     solution_period: float | None = None,
+    timings: dict | None = None,
 ) -> ArmRun:
     """Integrate the arm for ``duration`` seconds from its current initial state.
 
@@ -100,6 +101,10 @@ def simulate_arm(
         Write an Exudyn solution file there (:mod:`flexexu.plant.solution`).
     solution_period : float, optional
         Its write period [s]; default ``record_every`` steps.
+    timings : dict, optional
+        If given, filled while the solve runs (so also when it fails): ``"python_cpu_s"``,
+        the CPU time [s] of this thread in the per-step Python (state read, torque law,
+        torque write, recording), and ``"python_steps"``, the number of such steps.
 
     Returns
     -------
@@ -144,7 +149,17 @@ def simulate_arm(
         counter["steps"] += 1
         return True
 
-    at_step_start(mbs, on_step)
+    def timed_step(t: float) -> bool:
+        c0 = time.thread_time()
+        try:
+            return on_step(t)
+        finally:
+            timings["python_cpu_s"] += time.thread_time() - c0
+            timings["python_steps"] += 1
+
+    if timings is not None:
+        timings.update(python_cpu_s=0.0, python_steps=0)
+    at_step_start(mbs, on_step if timings is None else timed_step)
     settings = _simulation_settings(solver, duration)
     t0 = time.perf_counter()
     period = solution_period or solver.step_size * record_every

@@ -51,7 +51,9 @@ class ThreeRArmResult(TimeResponse):
 
     Info: ``case`` (1, 2 or None), ``error`` (ModelError), ``setup`` (ClosedLoopSetup),
     ``task`` (HelixTask), ``stage2``, ``stage2_velocity``, ``wall_time_s``, ``failure`` (why
-    the run stopped early, else None), ``end_time`` (requested [s]).
+    the run stopped early, else None), ``end_time`` (requested [s]),
+    ``python_cpu_per_step_s`` (CPU time of the per-step Python — state read, tip projection,
+    reference, controller, torque write, recording — per step [s]; None without steps).
     """
 
     @property
@@ -110,6 +112,7 @@ class ThreeRArmResult(TimeResponse):
         e_deg = np.degrees(np.abs(self.joint_error))
         i2 = self.at(self.end_time)
         any1 = bool(np.any(stage1))
+        per_step = self.info.get("python_cpu_per_step_s")
         return {
             "model": "three-r-arm",
             "case": self.case,
@@ -146,6 +149,7 @@ class ThreeRArmResult(TimeResponse):
                       "KvX": list(STAGE2_GAINS[1])},
             "helix": self._helix(),
             "wall_time_s": self.wall_time_s,
+            "python_cpu_per_step_us": None if per_step is None else 1e6 * per_step,
             "source": SOURCE.get(self.case),
         }
 

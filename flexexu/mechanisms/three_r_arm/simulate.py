@@ -101,16 +101,19 @@ def run(case: int | None = 1, elements: int = 4, stage2: bool = True, end_time: 
         print(f"# 3R arm, case {case}, {setup.elements} elements/link, helix: min |sin θ3| "
               f"{m.min_abs_sin_theta3:.3f}, min reach {m.min_horizontal_reach:.3f} m",
               file=progress, flush=True)
-    rows, failure, wall = _simulate(setup, error, task, stage2, stage2_velocity,
+    rows, failure, wall, timings = _simulate(setup, error, task, stage2, stage2_velocity,
                                     float(end_time), record_every, progress)
     info = {"case": case, "error": error, "setup": setup, "task": task, "stage2": stage2,
             "stage2_velocity": stage2_velocity, "wall_time_s": wall, "failure": failure,
+            "python_cpu_per_step_s": (timings["python_cpu_s"] / timings["python_steps"]
+                                      if timings.get("python_steps") else None),
             "end_time": float(end_time)}
     return _result(rows, info)
 
 
 def _simulate(setup, error, task, stage2, stage2_velocity, end_time, record_every, progress):
-    """The closed loop on the plant: (records, failure or None, wall time [s])."""
+    """The closed loop on the plant: (records, failure or None, wall time [s], the per-step
+    Python timings of :func:`flexexu.plant.spatial.simulate_arm`)."""
     from flexexu.plant.spatial import read_arm_state, simulate_arm
 
     ref = HelixJointReference(task)
@@ -151,11 +154,12 @@ def _simulate(setup, error, task, stage2, stage2_velocity, end_time, record_ever
         return tau
 
     failure = None
+    timings: dict = {}
     try:
         # quiet: Exudyn's solver-failure banner would spoil --json output
         simulate_arm(plant, float(end_time), torque_law=law, solver=setup.solver(),
                      record_every=10**9, quiet=True,
-                     solution_period=setup.step_size * record_every)
+                     solution_period=setup.step_size * record_every, timings=timings)
     except SolverError as err:
         # our divergence stop, or the plant's solver failure (first line of its message)
         reason = counter["diverged"]
@@ -169,7 +173,7 @@ def _simulate(setup, error, task, stage2, stage2_velocity, end_time, record_ever
     if progress is not None:
         print(f"  {'FAILED: ' + failure if failure else 'done'}; wall time {wall:.1f} s",
               file=progress, flush=True)
-    return rows, failure, wall
+    return rows, failure, wall, timings
 
 
 def _result(rows: list, info: dict) -> ThreeRArmResult:
