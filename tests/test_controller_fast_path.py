@@ -187,3 +187,39 @@ def test_the_ahead_of_time_kernel_loads_without_numba():
             "print(compiled.kernel_kind(), 'numba' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["ahead-of-time", "False"]
+
+
+def test_a_failed_ahead_of_time_build_is_remembered_and_falls_back(tmp_path):
+    """A build that fails (here: a module name no C compiler accepts) leaves a ``.failed``
+    file with its output and returns None (then the njit path runs); it is not retried."""
+    import importlib.machinery
+
+    from flexexu.reference.lagrange import compiled
+
+    suffix = importlib.machinery.EXTENSION_SUFFIXES[0]
+    assert compiled._build_and_load(tmp_path, "not-a-module-name", suffix) is None
+    failed = tmp_path / "not-a-module-name.failed"
+    assert failed.is_file() and failed.read_text()
+    failed.write_text("kept")
+    assert compiled._build_and_load(tmp_path, "not-a-module-name", suffix) is None
+    assert failed.read_text() == "kept"
+
+
+@pytest.mark.slow
+def test_the_ahead_of_time_build_into_a_fresh_folder(tmp_path):
+    """The whole first-use build (child process, numba.pycc, C compiler), ~10-15 s CPU."""
+    import importlib.machinery
+
+    from flexexu.reference.lagrange import compiled
+    from flexexu.reference.lagrange._jit_kernels import control_kernel
+
+    suffix = importlib.machinery.EXTENSION_SUFFIXES[0]
+    fn = compiled._build_and_load(tmp_path, "_flexexu_control_fresh", suffix)
+    if fn is None:
+        pytest.skip((tmp_path / "_flexexu_control_fresh.failed").read_text()[-500:])
+    m = build_three_r_arm()
+    for q, qd in _states(m, 3, seed=23):
+        x, ref, k = np.concatenate((q, qd)), np.zeros(9), np.eye(3)
+        for a, b in zip(fn(x, ref, k, k, *compiled.packed(m)),
+                        control_kernel(x, ref, k, k, *compiled.packed(m))):
+            assert _close(a, b)

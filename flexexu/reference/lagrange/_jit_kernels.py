@@ -389,6 +389,8 @@ def control_signature():
 def build_ahead_of_time(out_dir: str, name: str) -> None:
     """Compile :func:`control_kernel` as the extension module ``name`` (function ``control``)
     into ``out_dir`` with ``numba.pycc`` (needs a C compiler; generic CPU target)."""
+    if not name.isidentifier():
+        raise ValueError(f"name = {name!r} must be a Python identifier (the module's name)")
     from numba.pycc import CC
 
     cc = CC(name)
