@@ -220,6 +220,6 @@ def test_the_ahead_of_time_build_into_a_fresh_folder(tmp_path):
     m = build_three_r_arm()
     for q, qd in _states(m, 3, seed=23):
         x, ref, k = np.concatenate((q, qd)), np.zeros(9), np.eye(3)
-        for a, b in zip(fn(x, ref, k, k, *compiled.packed(m)),
-                        control_kernel(x, ref, k, k, *compiled.packed(m))):
-            assert _close(a, b)
+        *aot, ok1 = fn(x, ref, k, k, *compiled.packed(m))
+        *jit, ok2 = control_kernel(x, ref, k, k, *compiled.packed(m))
+        assert ok1 and ok2 and all(_close(a, b) for a, b in zip(aot, jit))
