@@ -226,7 +226,7 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
     return int(module.calibrate_cli(cargs) or 0)
 
 
-EXPECTED_DURATION = {"bench": "about 4 min", "validate": "about 6 min"}
+EXPECTED_DURATION = {"bench": "about 5 min", "validate": "about 6 min"}
 """Wall time of the full ``bench`` and ``validate`` on the 2-core development machine (told
 on stderr before they start)."""
 

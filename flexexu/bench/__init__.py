@@ -194,8 +194,8 @@ def run_benchmarks(
 
 #: Seconds of one repeat of each group on an idle 2-core machine (full, quick), from the CPU
 #: times of a measured run; the estimate printed before the suite starts.
-_GROUP_SECONDS = {"peer": (25.0, 12.0), "array": (95.0, 6.0), "slewing": (12.0, 2.0),
-                  "arm": (14.0, 3.0), "controller": (6.0, 2.0), "inhouse": (60.0, 9.0),
+_GROUP_SECONDS = {"peer": (12.0, 12.0), "array": (16.0, 6.0), "slewing": (2.0, 2.0),
+                  "arm": (3.5, 3.0), "controller": (6.0, 2.0), "inhouse": (62.0, 9.0),
                   "sweep": (16.0, 6.0)}
 
 
