@@ -160,6 +160,7 @@ def run_benchmarks(
         "calls": (400 if quick else 2000) if calls is None else int(calls),
         "peer_end_time": QUICK_ARRAY_END_TIME if quick else 10.0,
         "peer_repeats": max(repeats, 3),  # the array pair's alternating repeats
+        "sweep_repeats": 2 if quick else max(repeats, 2),
         "memory_elements": None if quick else 32,
         "arm_end_time": 1.2 if quick else 2.0,
         # (elements, profile) of the array rows that run the full 10 s also in quick mode
@@ -196,7 +197,7 @@ def run_benchmarks(
 #: times of a measured run; the estimate printed before the suite starts.
 _GROUP_SECONDS = {"peer": (12.0, 12.0), "array": (16.0, 6.0), "slewing": (2.0, 2.0),
                   "arm": (3.5, 3.0), "controller": (6.0, 2.0), "inhouse": (62.0, 9.0),
-                  "sweep": (16.0, 6.0)}
+                  "sweep": (40.0, 10.0)}
 
 
 def expected_duration(opts: dict) -> float:

@@ -247,7 +247,7 @@ def parallel_capacity(loops: int = 4_000_000) -> float:
     method = "forkserver" if start_worker_server() else "spawn"
     with ProcessPoolExecutor(max_workers=1,
                              mp_context=multiprocessing.get_context(method)) as pool:
-        pool.submit(int).result()  # worker up
+        pool.submit(_busy, 1).result()  # worker up, this module imported there
         w0 = time.perf_counter()
         other = pool.submit(_busy, loops)
         _, cpu_here = _busy(loops)
@@ -270,7 +270,9 @@ def bench_sweep(opts: dict, progress) -> list:
     """The robustness sweep (:func:`flexexu.analysis.robustness.simulation_sweep`, the model
     errors of :data:`SWEEP_FACTORS`) in one process and in two (this one and a worker): the
     wall-time speed-up, with the machine's load average and the speed-up the load leaves
-    possible (:func:`ideal_speedup`) beside it.
+    possible (:func:`ideal_speedup`) and the measured :func:`parallel_capacity` beside it;
+    serial and parallel sweeps alternate ``opts["sweep_repeats"]`` times and the best wall
+    time of each counts (the load of a shared machine only ever slows a run down).
 
     As a study that sweeps would, the bench starts the workers' fork server first
     (:func:`~flexexu.analysis.robustness.start_sweep_workers`; its start-up — a fresh
@@ -287,38 +289,46 @@ def bench_sweep(opts: dict, progress) -> list:
     start_sweep_workers(wait=True)
     startup = time.perf_counter() - w0
     hold_growth({"stiffness_factor": 1.0, "duration": 0.02})  # warm-up, not timed
-    progress("sweep: measuring the parallel capacity (two busy loops against one)")
-    capacity = [parallel_capacity()]
-    rows, walls, outcomes = [], {}, {}
+    rows, outcomes, capacity = [], {}, []
+    runs = {1: [], 2: []}  # (wall, CPU of this process, load average before) per repeat
     cores = os.cpu_count() or 1
+    repeats = max(int(opts.get("sweep_repeats", 2)), 1)
+    for k in range(repeats):  # alternating, so both see the same (changing) load
+        progress("sweep: measuring the parallel capacity (two busy loops against one)")
+        capacity.append(parallel_capacity())
+        for processes in (1, 2):
+            progress(f"sweep: simulation_sweep of {len(factors)} cases x {duration:g} s, "
+                     f"{processes} process(es) ({k + 1}/{repeats})")
+            load0 = os.getloadavg()[0]
+            w0, c0 = time.perf_counter(), time.process_time()
+            result = simulation_sweep(factors, processes=processes, duration=duration)
+            runs[processes].append((time.perf_counter() - w0, time.process_time() - c0, load0))
+            outcomes.setdefault(processes, [
+                repr((r.stiffness_factor, r.growth_rate, r.diverged, r.end_time))
+                for r in result])  # repr: equal bits, NaN equal to NaN
+    capacity.append(parallel_capacity())
     for processes in (1, 2):
-        progress(f"sweep: simulation_sweep of {len(factors)} cases x {duration:g} s, "
-                 f"{processes} process(es)")
-        load0 = os.getloadavg()[0]
-        w0, c0 = time.perf_counter(), time.process_time()
-        result = simulation_sweep(factors, processes=processes, duration=duration)
-        walls[processes] = time.perf_counter() - w0
-        cpu = time.process_time() - c0
-        outcomes[processes] = [repr((r.stiffness_factor, r.growth_rate, r.diverged, r.end_time))
-                               for r in result]  # repr: equal bits, NaN equal to NaN
+        walls = [w for w, _, _ in runs[processes]]
+        cpus = [c for _, c, _ in runs[processes]]
+        load0 = runs[processes][0][2]
         # the bench itself counts in the load average: the others' load is what is beyond it
         other = max(load0 - 1.0, 0.0)
         rows.append(BenchRow(
             "sweep", f"robustness-{processes}", "exudyn", simulated_time=duration * len(factors),
-            wall=walls[processes], cpu=cpu, wall_runs=[walls[processes]], cpu_runs=[cpu],
+            wall=min(walls), cpu=min(cpus), wall_runs=walls, cpu_runs=cpus,
             settings={"processes": processes, "cases": len(factors), "duration": duration,
-                      "stiffness_factors": list(factors)},
+                      "stiffness_factors": list(factors), "repeats": repeats},
             results={"load_average": [load0, os.getloadavg()[0]],
                      "ideal_speedup_given_load": ideal_speedup(2, cores, other)},
-            note="simulation_sweep: this process and one worker (forked from the warm fork "
-                 "server) share the cases" if processes > 1 else "simulation_sweep, serial"))
-    capacity.append(parallel_capacity())
+            note=("simulation_sweep: this process and one worker (forked from the warm fork "
+                  "server) share the cases" if processes > 1 else "simulation_sweep, serial")
+            + "; wall = the best of the alternating repeats"))
     par = rows[-1].results
-    par["speedup_wall"] = walls[1] / walls[2]
+    par["speedup_wall"] = rows[0].wall / rows[1].wall
     par["speedup_vs_ideal"] = par["speedup_wall"] / par["ideal_speedup_given_load"]
-    # what two processes could gain at all while the sweeps ran (before, after)
+    # what two processes could gain at all while the sweeps ran (before each repeat, after)
     par["parallel_capacity"] = capacity
-    par["speedup_vs_capacity"] = par["speedup_wall"] / (sum(capacity) / len(capacity))
+    par["speedup_vs_capacity"] = par["speedup_wall"] / max(capacity)
     par["same_results_as_serial"] = outcomes[1] == outcomes[2]
     par["worker_startup_s"] = startup
     return rows

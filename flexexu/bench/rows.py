@@ -442,9 +442,9 @@ def _result_text(r: BenchRow) -> str:
     if "ideal_speedup_given_load" in r.results and "speedup_wall" in r.results:
         parts.append(f"{r.results['ideal_speedup_given_load']:.2f}x possible at this load")
     if "parallel_capacity" in r.results:
-        parts.append("two busy loops get " + "/".join(f"{c:.2f}" for c in
+        parts.append("two busy loops got " + "/".join(f"{c:.2f}" for c in
                                                      r.results["parallel_capacity"])
-                     + "x one (before/after)")
+                     + "x one (before each repeat, after)")
     if "worker_startup_s" in r.results:
         parts.append(f"worker server start-up {r.results['worker_startup_s']:.2f} s (before)")
     if r.results.get("same_results_as_serial") is False:
