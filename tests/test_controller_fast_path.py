@@ -147,8 +147,9 @@ def test_ahead_of_time_and_njit_kernels_agree_with_the_numpy_path(controller_mod
         a0, b0 = computed_torque_terms_numpy(m, q, qd)
         tau0 = a0 @ (ref[6:] + kp @ (ref[:3] - q[:3]) + kv @ (ref[3:6] - qd[:3])) + b0
         for kernel in (compiled._control(), control_kernel):
-            a, b, tau, ok = kernel(x, ref, kp, kv, *data)
-            assert ok and _close(a, a0) and _close(b, b0) and _close(tau, tau0)
+            res = kernel(x, ref, kp, kv, *data)  # (α row-major, β, τ, ok)
+            a, b, tau, ok = res[:9].reshape(3, 3), res[9:12], res[12:15], res[15]
+            assert ok == 1.0 and _close(a, a0) and _close(b, b0) and _close(tau, tau0)
 
 
 def test_flexexu_jit_njit_selects_numbas_dispatcher(monkeypatch):
@@ -220,6 +221,6 @@ def test_the_ahead_of_time_build_into_a_fresh_folder(tmp_path):
     m = build_three_r_arm()
     for q, qd in _states(m, 3, seed=23):
         x, ref, k = np.concatenate((q, qd)), np.zeros(9), np.eye(3)
-        *aot, ok1 = fn(x, ref, k, k, *compiled.packed(m))
-        *jit, ok2 = control_kernel(x, ref, k, k, *compiled.packed(m))
-        assert ok1 and ok2 and all(_close(a, b) for a, b in zip(aot, jit))
+        aot = fn(x, ref, k, k, *compiled.packed(m))
+        jit = control_kernel(x, ref, k, k, *compiled.packed(m))
+        assert aot[-1] == jit[-1] == 1.0 and _close(aot, jit)

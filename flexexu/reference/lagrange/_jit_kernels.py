@@ -298,35 +298,71 @@ def _evaluate(q, qd, SI, SF, CI, CF, NN, anc, PI, PC, PF, coef, HC, OI, wei, D12
 
 
 @_jit
-def terms_kernel(x, SI, SF, CI, CF, NN, anc, PI, PC, PF, coef, HC, OI, wei, D12, CR, grav, flags):
+def _v1(blob, hd, k):
+    o = hd[k, 0]
+    return blob[o : o + hd[k, 1]]
+
+
+@_jit
+def _v2(blob, hd, k):
+    o, d0, d1 = hd[k, 0], hd[k, 1], hd[k, 2]
+    return blob[o : o + d0 * d1].reshape((d0, d1))
+
+
+@_jit
+def _v3(blob, hd, k):
+    o, d0, d1, d2 = hd[k, 0], hd[k, 1], hd[k, 2], hd[k, 3]
+    return blob[o : o + d0 * d1 * d2].reshape((d0, d1, d2))
+
+
+@_jit
+def _tables(fb, ib, hd):
+    """The 17 tables of ``compiled._tables_of`` as views of the float and int blobs (row k of
+    ``hd``: offset and shape of table k; few kernel arguments cost less to pass)."""
+    return (_v2(ib, hd, 0), _v2(fb, hd, 1), _v2(ib, hd, 2), _v2(fb, hd, 3), _v3(fb, hd, 4),
+            _v2(fb, hd, 5), _v2(ib, hd, 6), _v2(ib, hd, 7), _v2(fb, hd, 8), _v2(fb, hd, 9),
+            _v3(fb, hd, 10), _v2(ib, hd, 11), _v1(fb, hd, 12), _v3(fb, hd, 13), _v2(ib, hd, 14),
+            _v1(fb, hd, 15), _v1(ib, hd, 16))
+
+
+@_jit
+def terms_kernel(x, fb, ib, hd):
+    """M, C q̇, G and the elastic plus damping forces at ``x = (q, q̇)``."""
     n = x.shape[0] // 2
+    SI, SF, CI, CF, NN, anc, PI, PC, PF, coef, HC, OI, wei, D12, CR, grav, flags = _tables(fb, ib,
+                                                                                           hd)
     return _evaluate(x[:n], x[n:], SI, SF, CI, CF, NN, anc, PI, PC, PF, coef, HC, OI, wei, D12, CR,
                      grav, flags)
 
 
 @_jit
-def control_kernel(x, ref, kp, kv, SI, SF, CI, CF, NN, anc, PI, PC, PF, coef, HC, OI, wei, D12, CR,
-                    grav, flags):
-    """α, β, ``τ = α (q̈_d + Kp (q_d − q_r) + Kv (q̇_d − q̇_r)) + β`` and True, or False if
-    ``Mff`` is not positive definite; ``x = (q, q̇)``, ``ref = (q_d, q̇_d, q̈_d)``. (One kernel
-    for both uses: each compiled entry point costs seconds in a fresh environment.)"""
+def control_kernel(x, ref, kp, kv, fb, ib, hd):
+    """``(α (row-major), β, τ, ok)`` in one array, ``τ = α (q̈_d + Kp (q_d − q_r) + Kv (q̇_d −
+    q̇_r)) + β``, ok = 1 or 0 if ``Mff`` is not positive definite; ``x = (q, q̇)``,
+    ``ref = (q_d, q̇_d, q̈_d)``. (One kernel for both uses: each compiled entry point costs
+    seconds in a fresh environment; one result array costs less to return than four.)"""
+    SI, SF, CI, CF, NN, anc, PI, PC, PF, coef, HC, OI, wei, D12, CR, grav, flags = _tables(fb, ib,
+                                                                                           hd)
     n, nr = x.shape[0] // 2, flags[0]
     q, qd = x[:n], x[n:]
     alpha, beta, ok = _schur(q, qd, SI, SF, CI, CF, NN, anc, PI, PC, PF, coef, HC, OI, wei, D12,
                              CR, grav, flags)
+    res = np.empty(nr * nr + 2 * nr + 1)
     tp = np.empty(nr)
     for a in range(nr):
         s = ref[2 * nr + a]
         for b in range(nr):
             s += kp[a, b] * (ref[b] - q[b]) + kv[a, b] * (ref[nr + b] - qd[b])
         tp[a] = s
-    tau = np.empty(nr)
     for a in range(nr):
         s = beta[a]
         for b in range(nr):
             s += alpha[a, b] * tp[b]
-        tau[a] = s
-    return alpha, beta, tau, ok
+            res[a * nr + b] = alpha[a, b]
+        res[nr * nr + a] = beta[a]
+        res[nr * nr + nr + a] = s
+    res[-1] = 1.0 if ok else 0.0
+    return res
 
 
 @_jit
@@ -380,10 +416,8 @@ def _schur(q, qd, SI, SF, CI, CF, NN, anc, PI, PC, PF, coef, HC, OI, wei, D12, C
 def control_signature():
     """numba signature of :func:`control_kernel` (C-contiguous float64/int64 arrays)."""
     t = numba.types
-    f1, f2, f3 = t.float64[::1], t.float64[:, ::1], t.float64[:, :, ::1]
-    i1, i2 = t.int64[::1], t.int64[:, ::1]
-    return t.Tuple((f2, f1, f1, t.boolean))(f1, f1, f2, f2, i2, f2, i2, f2, f3, f2, i2, i2, f2, f2,
-                                            f3, i2, f1, f3, i2, f1, i1)
+    f1, f2, i1, i2 = t.float64[::1], t.float64[:, ::1], t.int64[::1], t.int64[:, ::1]
+    return f1(f1, f1, f2, f2, f1, i1, i2)
 
 
 def build_ahead_of_time(out_dir: str, name: str) -> None:

@@ -59,16 +59,34 @@ _CI_T_FRAME, _CI_T_COL, _CI_W_FRAME, _CI_W_COL, _CI_P_FRAME, _CI_SHORT_FRAME = r
 _CF_T_AMP, _CF_W_AMP, _CF_TIP_VALUE, _CF_TIP_SLOPE, _CF_ROTOR, _CF_REST = range(6)
 
 
-def packed(model) -> tuple:
-    """The plain arrays of ``model`` the kernels take (built once, cached on the model)."""
+def packed(model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The arrays of ``model`` the kernels take (built once, cached on the model): the tables
+    of :func:`_tables_of` in one float64 and one int64 array, and (17, 4) int64 rows (offset,
+    shape) of each table."""
     data = model.__dict__.get("_jit_packed")
     if data is None:
-        data = _pack(model)
+        data = _blobs(_tables_of(model))
         model.__dict__["_jit_packed"] = data
     return data
 
 
-def _pack(model) -> tuple:
+def _blobs(tables) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    hd = np.zeros((len(tables), 4), dtype=np.int64)
+    parts: dict = {"f": [], "i": []}
+    size = {"f": 0, "i": 0}
+    for k, t in enumerate(tables):
+        kind = "i" if t.dtype.kind == "i" else "f"
+        hd[k, 0] = size[kind]
+        hd[k, 1 : 1 + t.ndim] = t.shape
+        parts[kind].append(t.ravel())
+        size[kind] += t.size
+    fb = np.concatenate(parts["f"]).astype(np.float64)
+    ib = np.concatenate(parts["i"]).astype(np.int64)
+    return fb, ib, hd
+
+
+def _tables_of(model) -> tuple:
+    """The model's tables in the order the kernels read them (``_jit_kernels._tables``)."""
     from flexexu.reference.lagrange.kinematics import _JointStep
 
     kin = model.kinematics
@@ -160,11 +178,12 @@ def alpha_beta(model, qr, qr_dot, qf, qf_dot):
 
     ``qr``, ``qr_dot`` (n_r,) and ``qf``, ``qf_dot`` (n_f,): float arrays."""
     # the state and reference go in as one new array each: every call has the same argument
-    # types (read-only or strided inputs would each compile their own specialisation)
+    # types (read-only or strided inputs would each need their own compiled specialisation)
     x = np.concatenate((qr, qf, qr_dot, qf_dot), dtype=float)
     ref, gains = _zero_reference(model)
-    alpha, beta, _, ok = _control()(x, ref, gains, gains, *packed(model))
-    return (alpha, beta) if ok else None
+    res = _control()(x, ref, gains, gains, *packed(model))
+    nr = model.nr
+    return (res[: nr * nr].reshape(nr, nr), res[nr * nr : nr * nr + nr]) if res[-1] else None
 
 
 def computed_torque(model, qr, qr_dot, qf, qf_dot, q_des, qd_des, qdd_des, kp, kv):
@@ -175,8 +194,9 @@ def computed_torque(model, qr, qr_dot, qf, qf_dot, q_des, qd_des, qdd_des, kp, k
     ``kp``, ``kv`` as (n_r, n_r) float matrices (C order)."""
     x = np.concatenate((qr, qf, qr_dot, qf_dot), dtype=float)
     ref = np.concatenate((q_des, qd_des, qdd_des), dtype=float)
-    _, _, tau, ok = _control()(x, ref, kp, kv, *packed(model))
-    return tau if ok else None
+    res = _control()(x, ref, kp, kv, *packed(model))
+    nr = model.nr
+    return res[nr * nr + nr : -1] if res[-1] else None
 
 
 def _zero_reference(model) -> tuple[np.ndarray, np.ndarray]:
