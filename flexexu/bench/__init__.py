@@ -193,11 +193,12 @@ def run_benchmarks(
                        time.perf_counter() - wall0)
 
 
-#: Seconds of one repeat of each group on an idle 2-core machine (full, quick), from the CPU
-#: times of a measured run; the estimate printed before the suite starts.
-_GROUP_SECONDS = {"peer": (12.0, 12.0), "array": (16.0, 6.0), "slewing": (2.0, 2.0),
-                  "arm": (3.5, 3.0), "controller": (6.0, 2.0), "inhouse": (62.0, 9.0),
-                  "sweep": (40.0, 10.0)}
+#: Seconds of one repeat of each group on an idle 2-core machine (full, quick), from measured
+#: runs (the whole --quick suite: 29 s at load average 2.2); the estimate printed before the
+#: suite starts.
+_GROUP_SECONDS = {"peer": (12.0, 8.5), "array": (16.0, 4.0), "slewing": (2.0, 1.5),
+                  "arm": (3.5, 2.0), "controller": (6.0, 1.5), "inhouse": (62.0, 6.5),
+                  "sweep": (40.0, 7.0)}
 
 
 def expected_duration(opts: dict) -> float:
