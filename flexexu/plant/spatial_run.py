@@ -102,9 +102,9 @@ def simulate_arm(
     solution_period : float, optional
         Its write period [s]; default ``record_every`` steps.
     timings : dict, optional
-        If given, filled while the solve runs (so also when it fails): ``"python_cpu_s"``,
-        the CPU time [s] of this thread in the per-step Python (state read, torque law,
-        torque write, recording), and ``"python_steps"``, the number of such steps.
+        If given, filled during the solve (also if it fails): ``"python_cpu_s"``, thread CPU
+        time [s] of the per-step Python (state read, law, torque write, recording), and
+        ``"python_steps"``, the number of steps.
 
     Returns
     -------
@@ -138,10 +138,7 @@ def simulate_arm(
         if torque_law is None and not want_record:
             counter["steps"] += 1
             return True
-        state = read_arm_state(model, "current", time=t)
-        # a NaN or ±inf anywhere makes the sum non-finite (|values| ~ 1e308 would too)
-        if not math.isfinite(sum(state.joint_angles.tolist()) + sum(state.tip_position.tolist())):
-            raise SolverError(f"arm state is not finite at t = {t:.6g} s")
+        state = _finite(read_arm_state(model, "current", time=t))
         if torque_law is not None:
             _apply(model, torque_law(t, state))
         if want_record:
@@ -149,17 +146,7 @@ def simulate_arm(
         counter["steps"] += 1
         return True
 
-    def timed_step(t: float) -> bool:
-        c0 = time.thread_time()
-        try:
-            return on_step(t)
-        finally:
-            timings["python_cpu_s"] += time.thread_time() - c0
-            timings["python_steps"] += 1
-
-    if timings is not None:
-        timings.update(python_cpu_s=0.0, python_steps=0)
-    at_step_start(mbs, on_step if timings is None else timed_step)
+    at_step_start(mbs, on_step if timings is None else _timed(on_step, timings))
     settings = _simulation_settings(solver, duration)
     t0 = time.perf_counter()
     period = solution_period or solver.step_size * record_every
@@ -176,6 +163,29 @@ def simulate_arm(
     record(final)
 
     return _arm_run(model, rows, record_energy, solver, wall, counter["steps"])
+
+
+def _finite(state: ArmState) -> ArmState:
+    """``state``, or a :class:`SolverError` if its joint angles or tool point are not finite."""
+    # a NaN or ±inf anywhere makes the sum non-finite (|values| ~ 1e308 would too)
+    if not math.isfinite(sum(state.joint_angles.tolist()) + sum(state.tip_position.tolist())):
+        raise SolverError(f"arm state is not finite at t = {state.time:.6g} s")
+    return state
+
+
+def _timed(step: Callable[[float], bool], timings: dict) -> Callable[[float], bool]:
+    """``step`` charging its thread CPU time and call count to ``timings`` (reset here)."""
+    timings.update(python_cpu_s=0.0, python_steps=0)
+
+    def timed_step(t: float) -> bool:
+        c0 = time.thread_time()
+        try:
+            return step(t)
+        finally:
+            timings["python_cpu_s"] += time.thread_time() - c0
+            timings["python_steps"] += 1
+
+    return timed_step
 
 
 def _solve(mbs, settings, quiet: bool, exu) -> bool:
