@@ -7,6 +7,7 @@ import pytest
 
 from flexexu.plant.spatial import rigid_frames
 from flexexu.reference.lagrange import ThreeRArmParams
+from flexexu.control import helix
 from flexexu.control.helix import (
     ArmGeometry,
     HelixJointReference,
@@ -154,6 +155,13 @@ def test_tabulated_reference_equals_the_per_step_reference():
             for mine, theirs in zip(table(t) + table.tip_reference(t),
                                     plain(t) + plain.tip_reference(t)):
                 np.testing.assert_allclose(mine, theirs, rtol=1e-12, atol=1e-12)
+        # sample (one numpy pass) equals the per-call path too
+        times = np.linspace(-0.05, 1.3, 29)
+        for mine, theirs in zip(plain.sample(times), zip(*(plain(float(t)) for t in times))):
+            np.testing.assert_allclose(mine, np.array(theirs), rtol=1e-12, atol=1e-12)
+        q = plain.sample(times)[0]
+        np.testing.assert_allclose(helix._jacobians(q, plain.geometry),
+                                   [rigid_jacobian(qq) for qq in q], rtol=1e-15, atol=1e-15)
         assert table(0.5)[0].base is not None  # a row of the table
         assert table(0.5 + 1e-4)[0].base is None  # off the grid: evaluated
         np.testing.assert_allclose(table(0.5 + 1e-4)[1], plain(0.5 + 1e-4)[1], rtol=1e-12)

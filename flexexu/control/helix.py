@@ -120,6 +120,21 @@ def rigid_jacobian(q, geometry: ArmGeometry | None = None) -> np.ndarray:
                      [0.0, z2, z3]])
 
 
+def _jacobians(q: np.ndarray, g: ArmGeometry) -> np.ndarray:
+    """:func:`rigid_jacobian` at each row of q (n, 3): (n, 3, 3) [m/rad]."""
+    t1, t2, t3 = q.T
+    c1, s1 = np.cos(t1), np.sin(t1)
+    s2, c2 = np.sin(t2), np.cos(t2)
+    s23, c23 = np.sin(t2 + t3), np.cos(t2 + t3)
+    rho = g.l2 * c2 + g.l3 * c23
+    r2, r3 = -g.l2 * s2 - g.l3 * s23, -g.l3 * s23
+    z2, z3 = g.l2 * c2 + g.l3 * c23, g.l3 * c23
+    zero = np.zeros_like(rho)
+    return np.stack([np.stack([-s1 * rho, c1 * r2, c1 * r3], axis=-1),
+                     np.stack([c1 * rho, s1 * r2, s1 * r3], axis=-1),
+                     np.stack([zero, z2, z3], axis=-1)], axis=-2)
+
+
 def _jdot_qdot(q, qd, g: ArmGeometry) -> np.ndarray:
     """J̇ q̇: the tip acceleration of the rigid arm with q̈ = 0 [m/s²]."""
     t1, t2, t3 = (float(v) for v in q)
@@ -500,9 +515,9 @@ class HelixJointReference:
         return self._last
 
     def sample(self, times) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(q, q̇, q̈) at an array of times, each (n, 3)."""
-        rows = [self(float(t)) for t in np.atleast_1d(times)]
-        return tuple(np.array([r[k] for r in rows]) for k in range(3))
+        """(q, q̇, q̈) at an array of times, each (n, 3) (one numpy pass, as :meth:`tabulate`)."""
+        x, v, acc = self.task.path(times)
+        return _joint_path_arrays(x, v, acc, self.geometry, self.elbow)
 
 
 @dataclass(frozen=True)
@@ -538,8 +553,8 @@ def singularity_margins(task: HelixTask | None = None, geometry: ArmGeometry | N
     ref = HelixJointReference(task, geometry)
     times = np.linspace(task.start_time, task.end_time, int(samples))
     q, qd, qdd = ref.sample(times)
-    x = np.array([task.position(float(t)) for t in times])
-    dets = [abs(np.linalg.det(rigid_jacobian(qq, ref.geometry))) for qq in q]
+    x = task.path(times)[0]
+    dets = np.abs(np.linalg.det(_jacobians(q, ref.geometry)))
     return SingularityMargins(
         min_abs_sin_theta3=float(np.min(np.abs(np.sin(q[:, 2])))),
         min_horizontal_reach=float(np.min(np.hypot(x[:, 0], x[:, 1]))),
