@@ -4,9 +4,14 @@ What the lock times and frequencies of ``flexexu run solar-panel --variant flexi
 --elements 8`` converge to, and which step, ρ∞ and Newton tolerance reach that answer within
 2 ms (lock times) and 0.1 % (frequencies) at the least CPU time.
 
-* **Converged answer** — generalized-α with ρ∞ = 1 (no numerical damping: the trapezoidal
-  rule's energy-conserving limit), Newton relTol 1e-8, h = 1.25e-4 s and 6.25e-5 s; their
-  agreement is the reference's own error.
+* **Converged answer** — lock times: generalized-α with ρ∞ = 1 (no numerical damping: the
+  trapezoidal rule's energy-conserving limit), Newton relTol 1e-8, h = 1.25e-4 s and 6.25e-5 s,
+  run through both locks (3.2 s); their agreement is the reference's own error. Frequencies:
+  the same two steps with ρ∞ = 0.7 over the full 10 s. Undamped, the locked joints' index-3
+  constraints ring without end after the lock impulses and Newton fails (h = 1.25e-4 s stopped
+  at 7.2 s after ~45 CPU minutes); at these steps the damping changes the period of the
+  measured modes by O((ωh)²) ≈ 1e-6 relative (ωh ≤ 2π · 2.7 Hz · 1.25e-4 s = 2e-3), far
+  below the 0.1 % judged, and the two steps' agreement bounds what is left.
 * **Numerical damping** — the same fine step with ρ∞ = 0.7: the cable's axial modes
   (EA = 12 EI/h², up to ~8e4 rad/s with 8 elements) are resolved by no affordable step
   (ωh ≈ 5 at h = 6.25e-5 s), so ρ∞ < 1 damps them at every step size; the shift it causes is
@@ -34,11 +39,12 @@ from flexexu.mechanisms.solar_panel import load_parameters, run_panel
 from flexexu.validation import StudyOutput, check, comparison, study
 
 ELEMENTS = 8
-REFERENCE = ((1.25e-4, 1.0, 1e-8), (6.25e-5, 1.0, 1e-8))
+REFERENCE = ((1.25e-4, 1.0, 1e-8), (6.25e-5, 1.0, 1e-8))  # lock times, run to LOCK_WINDOW
+FREQUENCY_REFERENCE = ((1.25e-4, 0.7, 1e-8), (6.25e-5, 0.7, 1e-8))  # frequencies, 10 s
 QUICK_REFERENCE = ((2.5e-4, 1.0, 1e-8),)
-DAMPED_REFERENCE = (1.25e-4, 0.7, 1e-8)
+LOCK_WINDOW = 3.2  # [s] both joints lock before 3 s
 CANDIDATES = ((1e-3, 0.7, 1e-6), (1e-3, 0.7, 1e-3), (2e-3, 0.7, 1e-4), (2e-3, 0.7, 1e-3),
-              (2.5e-3, 0.7, 1e-3))
+              (2.5e-3, 0.7, 1e-3), (3e-3, 0.7, 1e-3), (4e-3, 0.7, 1e-3))
 AXIAL_STIFFNESS = 1e6  # [N] the alternative EA of the sensitivity run
 LOCK_TOLERANCE = 2e-3  # [s]
 #: frequencies the signal cannot fix to 0.1 %: compared, not checked
@@ -97,29 +103,40 @@ def _table(rows: list, ref: dict) -> str:
     return "```\n" + "\n".join(lines) + "\n```"
 
 
+def _reference_checks(out: StudyOutput, refs: list, what: str, src: str) -> None:
+    """The reference's own error: its coarser step against its finer one."""
+    if len(refs) < 2:
+        return
+    fine, coarse = refs[-1], refs[0]
+    dt, df = _errors(coarse, fine)
+    pair = f"h = {coarse['h']:g} vs {fine['h']:g} s"
+    for k in (dt if what == "locks" else ()):
+        out.checks.append(check(f"reference lock time {k}: {pair}", coarse["locks"][k],
+                                fine["locks"][k], 1e-4, "s", src, "the reference converged to "
+                                "0.1 ms (20x below the tolerance it judges)", relative=False))
+    for k in (df if what == "freqs" else ()):
+        args = (f"reference {k}: {pair}", coarse["freqs"][k], fine["freqs"][k])
+        out.checks.append(comparison(*args, "Hz", src, ESTIMATOR_LIMITED[k])
+                          if k in ESTIMATOR_LIMITED else
+                          check(*args, 1e-4, "Hz", src, "the reference converged to 0.01 %"))
+
+
 def _run(quick: bool) -> StudyOutput:
     out = StudyOutput()
     end = 3.2 if quick else 10.0
-    refs = [_measure(*spec, end) for spec in (QUICK_REFERENCE if quick else REFERENCE)]
-    ref = refs[-1]
+    refs = [_measure(*spec, LOCK_WINDOW) for spec in (QUICK_REFERENCE if quick else REFERENCE)]
+    frefs = refs if quick else [_measure(*spec, end) for spec in FREQUENCY_REFERENCE]
+    ref = {"h": refs[-1]["h"], "locks": refs[-1]["locks"], "freqs": frefs[-1]["freqs"]}
     default = load_parameters().simulation
     dflt = (default.step, default.spectral_radius, default.relative_tolerance)
     cands = (dflt,) if quick else tuple(dict.fromkeys((dflt, *CANDIDATES)))
     rows = [_measure(*spec, end) for spec in cands]
-    extra = [] if quick else [_measure(*DAMPED_REFERENCE, end),
-                              _measure(*REFERENCE[0], end, ea=AXIAL_STIFFNESS)]
-    src = f"converged answer: {_label(ref)}"
-    if len(refs) > 1:  # the reference's own error
-        dt, df = _errors(refs[0], ref)
-        for k, v in dt.items():
-            out.checks.append(check(f"reference lock time {k}: h = {refs[0]['h']:g} vs "
-                                    f"{ref['h']:g} s", refs[0]["locks"][k], ref["locks"][k],
-                                    1e-4, "s", src, "the reference converged to 0.1 ms "
-                                    "(20x below the tolerance it judges)", relative=False))
-        for k in df:
-            out.checks.append(check(f"reference {k}: h = {refs[0]['h']:g} vs {ref['h']:g} s",
-                                    refs[0]["freqs"][k], ref["freqs"][k], 1e-4, "Hz", src,
-                                    "the reference converged to 0.01 %"))
+    # numerical damping at the reference step (the damped frequency reference), and EA
+    extra = [] if quick else [frefs[0], _measure(*REFERENCE[0], LOCK_WINDOW, ea=AXIAL_STIFFNESS)]
+    src = f"converged answer: lock times {_label(refs[-1])}" + (
+        "" if quick else f"; frequencies {_label(frefs[-1])}")
+    _reference_checks(out, refs, "locks", src)
+    _reference_checks(out, frefs, "freqs", src)
     for m in rows:
         tag = "default" if (m["h"], m["rho"], m["rtol"]) == dflt else "candidate"
         dt, df = _errors(m, ref)
@@ -144,8 +161,9 @@ def _run(quick: bool) -> StudyOutput:
                 out.checks.append(comparison(f"lock time {k}: {_label(m)}", v, ref["locks"][k],
                                              "s", src, why))
     out.notes.append("Lock-time and frequency errors against the converged answer, CPU time "
-                     f"of the whole run_panel ({end:g} s simulated, this machine):\n"
-                     + _table(refs + rows + extra, ref))
+                     f"of the whole run_panel ({end:g} s simulated; the undamped references "
+                     f"{LOCK_WINDOW:g} s; this machine):\n"
+                     + _table(refs + ([] if quick else frefs) + rows + extra[1:], ref))
     return out
 
 
