@@ -26,7 +26,7 @@ Numerical design (why it is done this way)
   negative eigenvalues of the 2×2 end dynamic stiffness ``K(β) = k_beam(β) − β⁴ [[M, D], [D, J]]``
   (note ``det K = β⁴ f/(1 − cosh β cos β)``). The count is exact up to rounding, so no root can
   be skipped or duplicated whatever the grid. Intervals holding one root are refined with
-  ``brentq`` on the scaled f (≈1e-13 relative).
+  Brent's method (:func:`flexexu.reference.bracket.brent_root`) on the scaled f (≈1e-13 relative).
 * **Double roots.** They exist: a tip body with ``[[M, D], [D, J]] = k_beam(β*)/β*⁴`` makes β*
   a double root, and f only touches zero there (no sign change: a sign-change search loses both
   roots). ``k_beam(β)`` is positive semi-definite only for β ≤ β1(clamped–free) and in the
@@ -54,6 +54,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from flexexu.errors import InputError, SolverError
+from flexexu.reference.bracket import brent_root
 from flexexu._checks import require_finite, require_int_at_least, require_nonnegative
 from flexexu.beam import BeamProperties, TipBody
 from flexexu.results import ModalResult
@@ -283,11 +284,9 @@ def root_count_below(beta, M: float = 0.0, J: float = 0.0, D: float = 0.0) -> np
 def clamped_clamped_roots(count: int) -> np.ndarray:
     """First ``count`` positive roots of cos β cosh β = 1 (clamped–clamped beam), one in
     each interval [kπ, (k+1)π], k >= 1 (4.730041, 7.853205, ...)."""
-    from scipy.optimize import brentq
-
     count = require_int_at_least("count", count, 1)
     h = lambda x: float(_sech(np.asarray(x)) - math.cos(x))
-    return np.array([brentq(h, k * math.pi, (k + 1) * math.pi, xtol=1e-15, rtol=1e-15)
+    return np.array([brent_root(h, k * math.pi, (k + 1) * math.pi, xtol=1e-15, rtol=1e-15)
                      for k in range(1, count + 1)])
 
 
@@ -309,7 +308,7 @@ def clamped_mass_roots(count: int, M: float = 0.0, J: float = 0.0, D: float = 0.
 
     Every root is isolated by the Wittrick–Williams count (:func:`root_count_below`) on a grid
     of ``grid_per_pi`` points per π, refined by bisection of the count where an interval holds
-    more than one root, then solved with ``brentq`` on f/cosh β. A double root (possible only
+    more than one root, then solved by Brent's method on f/cosh β. A double root (possible only
     for D < 0, see the module notes) is returned twice, located at the zero of f' (two roots
     closer than ~1e-7 relative, which rounding of f cannot separate, are treated the same).
 
@@ -322,7 +321,7 @@ def clamped_mass_roots(count: int, M: float = 0.0, J: float = 0.0, D: float = 0.
     D : float
         Dimensionless first moment, any sign with D² <= M J.
     xtol : float
-        Absolute tolerance of brentq (the relative tolerance is 4 eps).
+        Absolute tolerance of Brent's method (the relative tolerance is 4 eps).
     grid_per_pi : int
         Initial grid density (affects speed only, never the result).
 
@@ -336,8 +335,6 @@ def clamped_mass_roots(count: int, M: float = 0.0, J: float = 0.0, D: float = 0.
     ValueError
         count < 1, M or J negative or not finite, or D² > M J (names the parameter).
     """
-    from scipy.optimize import brentq
-
     count = require_int_at_least("count", count, 1)
     M, J, D = _validate_tip(M, J, D)
     grid_per_pi = require_int_at_least("grid_per_pi", grid_per_pi, 1)
@@ -374,7 +371,7 @@ def clamped_mass_roots(count: int, M: float = 0.0, J: float = 0.0, D: float = 0.
                 roots.append(b)
                 return
             if fa * fbv < 0.0:
-                roots.append(brentq(f, a, b, xtol=xtol, rtol=4 * np.finfo(float).eps,
+                roots.append(brent_root(f, a, b, xtol=xtol, rtol=4 * np.finfo(float).eps,
                                     maxiter=500))
                 return
         if width <= 1e-9 * max(b, 1.0):
@@ -384,7 +381,7 @@ def clamped_mass_roots(count: int, M: float = 0.0, J: float = 0.0, D: float = 0.
             lo, up = max(a - w, 0.0), b + w
             x = 0.5 * (a + b)
             if fb(lo) * fb(up) < 0.0:
-                x = brentq(fb, lo, up, xtol=xtol, rtol=4 * np.finfo(float).eps, maxiter=500)
+                x = brent_root(fb, lo, up, xtol=xtol, rtol=4 * np.finfo(float).eps, maxiter=500)
             roots.extend([x] * m)
             return
         mid = 0.5 * (a + b)
@@ -405,13 +402,11 @@ def _merge_double_roots(r: np.ndarray, M: float, J: float, D: float, xtol: float
     """Replace a pair of roots closer than f's rounding can separate by the zero of f'.
 
     Near a double root β*, f ≈ C (β − β*)² is known only to rounding ε·S (S: size of its
-    terms), so brentq places the two roots anywhere within ≈ √(ε S / C) ≈ 1e-9 of β*. The
+    terms), so a bracketing solver places the two roots anywhere within ≈ √(ε S / C) ≈ 1e-9 of β*. The
     zero of f' is a simple root and well conditioned; if |f| there is at rounding level the
     pair is numerically a double root and both copies are set to it (multiplicity is at most
     two: K(β) is 2×2).
     """
-    from scipy.optimize import brentq
-
     f = _scaled_f_scalar(M, J, D)
     fb = _scaled_fb_scalar(M, J, D)
     eps = np.finfo(float).eps
@@ -423,7 +418,7 @@ def _merge_double_roots(r: np.ndarray, M: float, J: float, D: float, xtol: float
         lo, up = max(r[i] - w, 0.0), r[i + 1] + w
         if fb(lo) * fb(up) >= 0.0:
             continue
-        x = brentq(fb, lo, up, xtol=xtol, rtol=4 * eps, maxiter=500)
+        x = brent_root(fb, lo, up, xtol=xtol, rtol=4 * eps, maxiter=500)
         b = np.asarray(x)
         P, _ = _terms(b, _products(b))
         if abs(f(x)) <= 8 * eps * float(_relative_scale(P, M, J, D)):
@@ -459,9 +454,7 @@ def _shape_coefficients(beta: np.ndarray, M: float, J: float, D: float):
 
 @functools.lru_cache(maxsize=32)
 def _gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
-    from scipy.special import roots_legendre
-
-    x, w = roots_legendre(n)
+    x, w = np.polynomial.legendre.leggauss(n)  # as accurate as scipy's roots_legendre
     x.setflags(write=False)
     w.setflags(write=False)
     return x, w
