@@ -274,6 +274,9 @@ def _build_and_load(folder: Path, name: str, suffix: str):
         except ImportError:  # no fcntl (Windows): concurrent builds replace atomically
             pass
         if not path.is_file() and not failed.is_file():
+            if sys.stderr is not None and sys.stderr.isatty():  # as progress lines: terminals only
+                print("flexexu: compiling the model-based controller's kernel once for this "
+                      f"installation (~15 s CPU) into {folder}", file=sys.stderr, flush=True)
             with tempfile.TemporaryDirectory(dir=folder) as tmp:
                 root = str(Path(__file__).resolve().parents[3])  # the folder holding flexexu/
                 env = dict(os.environ, PYTHONWARNINGS="ignore",
