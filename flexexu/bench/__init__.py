@@ -170,6 +170,23 @@ def run_benchmarks(
         "(longer when it is loaded)")
     machine = _machine()
     machine["bytecode"] = _compile_bytecode()
+    # one BLAS thread for the in-process rows: OpenBLAS threads left spinning after one row's
+    # multi-threaded call (a warm-up import, the in-house model) were charged to the next row's
+    # process CPU time (measured: 10-s array solve 1.16 s CPU for 0.90 s wall)
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        rows = _run_groups(opts, groups, say)
+    _cross_ratios(rows)
+    machine["load_average_after"] = _load()
+    options = {k: v for k, v in opts.items() if k != "profiles"}
+    options["profiles"] = [asdict(p) for p in opts["profiles"]]
+    return BenchReport(rows, _judge(rows), machine, _jsonable(options),
+                       time.perf_counter() - wall0)
+
+
+def _run_groups(opts: dict, groups, say) -> list:
+    """The rows of the selected groups, in the suite's order."""
     _warm_imports()
     rows = []
     if "peer" in groups:
@@ -185,18 +202,13 @@ def run_benchmarks(
         rows += _bench_inhouse(opts, say)
     if "sweep" in groups:
         rows += bench_sweep(opts, say)
-    _cross_ratios(rows)
-    machine["load_average_after"] = _load()
-    options = {k: v for k, v in opts.items() if k != "profiles"}
-    options["profiles"] = [asdict(p) for p in opts["profiles"]]
-    return BenchReport(rows, _judge(rows), machine, _jsonable(options),
-                       time.perf_counter() - wall0)
+    return rows
 
 
 #: Seconds of one repeat of each group on an idle 2-core machine (full, quick), from measured
 #: runs (the whole --quick suite: 29 s at load average 2.2); the estimate printed before the
 #: suite starts.
-_GROUP_SECONDS = {"peer": (12.0, 8.5), "array": (16.0, 4.0), "slewing": (2.0, 1.5),
+_GROUP_SECONDS = {"peer": (12.0, 12.5), "array": (16.0, 4.0), "slewing": (2.0, 1.5),
                   "arm": (3.5, 2.0), "controller": (6.0, 1.5), "inhouse": (62.0, 6.5),
                   "sweep": (40.0, 7.0)}
 

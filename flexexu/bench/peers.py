@@ -203,13 +203,20 @@ def bench_arm_peer(opts: dict, progress) -> list:
     ours = [python(), "-m", "flexexu", "run", "three-r-arm", "--case", "1", "--end-time",
             f"{t_end:g}", "--json"]
     peer = [python(), str(script), "--end-time", f"{t_end:g}", "--json"]
-    rows = peer_pair("peer", "arm-case-1", ours, peer, opts["repeats"], t_end,
+    # like the array's headline ratio: at least 3 alternating repeats also in quick mode
+    rows = peer_pair("peer", "arm-case-1", ours, peer, opts.get("peer_repeats", opts["repeats"]),
+                     t_end,
                      {"case": 1, "elements": 4, "step": 1e-3},
                      "flexexu run three-r-arm --case 1 (two-stage controller every step, whole "
                      "process)", progress)
     if all(r.status == "ok" for r in rows):
         steps = rows[1].results["output"].get("steps") or round(t_end / 1e-3)
         rows[0].results["extra_cpu_per_step_us"] = 1e6 * (rows[0].cpu - rows[1].cpu) / steps
+        # the per-step Python alone (PreStep thread time: state read, law, torque write,
+        # recording), as the run measures it; the difference above also holds the start-up
+        python_us = (rows[0].results.get("output") or {}).get("python_cpu_per_step_us")
+        if python_us is not None:
+            rows[0].results["python_cpu_per_step_us"] = float(python_us)
         rows[1].counters.update({k: rows[1].results["output"].get(k)
                                  for k in ("steps", "newton_iterations", "jacobians")})
     return rows

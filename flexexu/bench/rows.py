@@ -120,9 +120,9 @@ TARGETS = (
     Target("arm_vs_peer", "flexexu run three-r-arm --case 1 (2 s, model-based controller every "
            "step): whole process <= 1.5x the CPU of the same plant with a raw PD law",
            "peer/arm-case-1", "ratio", 1.5, "max", "x peer"),
-    Target("arm_python_per_step", "3R arm: Python per step (CPU beyond the PD-law peer's, per "
-           "step) <= 150 us", "peer/arm-case-1", "result:extra_cpu_per_step_us", 150.0, "max",
-           "us"),
+    Target("arm_python_per_step", "3R arm: Python per step (controller, reference, state read, "
+           "torque write: CPU of the PreStep work) <= 150 us", "peer/arm-case-1",
+           "result:python_cpu_per_step_us", 150.0, "max", "us"),
     Target("sweep_speedup", "robustness sweep in 2 processes >= 1.7x faster (wall) than "
            "serially (needs an otherwise idle machine: see the load average and the speed-up "
            "possible at that load)",
@@ -436,7 +436,10 @@ def _result_text(r: BenchRow) -> str:
         parts.append("dt_lock " + ", ".join(f"{k} {v:+.3f}" for k, v in dt.items())
                      + " ms vs peer")
     if "extra_cpu_per_step_us" in r.results:
-        parts.append(f"{r.results['extra_cpu_per_step_us']:.0f} us CPU per step beyond the peer")
+        parts.append(f"{r.results['extra_cpu_per_step_us']:.0f} us CPU per step beyond the peer"
+                     " (start-up included)")
+    if "python_cpu_per_step_us" in r.results:
+        parts.append(f"Python {r.results['python_cpu_per_step_us']:.0f} us CPU per step")
     if "speedup_wall" in r.results:
         parts.append(f"speed-up {r.results['speedup_wall']:.2f}x (wall) vs 1 process")
     if "ideal_speedup_given_load" in r.results and "speedup_wall" in r.results:
