@@ -162,7 +162,7 @@ def run_benchmarks(
         "peer_repeats": max(repeats, 3),  # the array pair's alternating repeats
         "sweep_repeats": 2 if quick else max(repeats, 2),
         "memory_elements": None if quick else 32,
-        "arm_end_time": 1.2 if quick else 2.0,
+        "arm_end_time": 2.0,  # the target's run (Case 1, 2 s) also in quick mode
         # (elements, profile) of the array rows that run the full 10 s also in quick mode
         "array_full_time_rows": ((8, "model"),) if quick and array_end_time is None else (),
     }
@@ -208,7 +208,7 @@ def _run_groups(opts: dict, groups, say) -> list:
 #: Seconds of one repeat of each group on an idle 2-core machine (full, quick), from measured
 #: runs (the whole --quick suite: 29 s at load average 2.2); the estimate printed before the
 #: suite starts.
-_GROUP_SECONDS = {"peer": (12.0, 12.5), "array": (16.0, 4.0), "slewing": (2.0, 1.5),
+_GROUP_SECONDS = {"peer": (12.0, 11.5), "array": (16.0, 4.0), "slewing": (2.0, 1.5),
                   "arm": (3.5, 2.0), "controller": (6.0, 1.5), "inhouse": (62.0, 6.5),
                   "sweep": (40.0, 7.0)}
 
