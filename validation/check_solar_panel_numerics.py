@@ -11,7 +11,10 @@ What the lock times and frequencies of ``flexexu run solar-panel --variant flexi
   constraints ring without end after the lock impulses and Newton fails (h = 1.25e-4 s stopped
   at 7.2 s after ~45 CPU minutes); at these steps the damping changes the period of the
   measured modes by O((ωh)²) ≈ 1e-6 relative (ωh ≤ 2π · 2.7 Hz · 1.25e-4 s = 2e-3), far
-  below the 0.1 % judged, and the two steps' agreement bounds what is left.
+  below the 0.1 % judged; checked where both runs have them (the linearised frequencies after
+  the locks, ρ∞ = 0.7 against 1 at the same step), and the two steps' agreement bounds what
+  is left. The signal's 0.39 Hz is compared, not checked, also between the reference steps:
+  with 2.7 cycles in the window its estimate moves with the other components' phases.
 * **Numerical damping** — the same fine step with ρ∞ = 0.7: the cable's axial modes
   (EA = 12 EI/h², up to ~8e4 rad/s with 8 elements) are resolved by no affordable step
   (ωh ≈ 5 at h = 6.25e-5 s), so ρ∞ < 1 damps them at every step size; the shift it causes is
@@ -137,6 +140,13 @@ def _run(quick: bool) -> StudyOutput:
         "" if quick else f"; frequencies {_label(frefs[-1])}")
     _reference_checks(out, refs, "locks", src)
     _reference_checks(out, frefs, "freqs", src)
+    if not quick:  # the damping's effect on the frequency reference, measured where both exist
+        for k, v in refs[0]["freqs"].items():
+            if v and frefs[0]["freqs"].get(k):
+                out.checks.append(check(
+                    f"rho_inf = 0.7 vs 1 at h = {refs[0]['h']:g} s: {k}", frefs[0]["freqs"][k],
+                    v, 1e-4, "Hz", f"undamped run {_label(refs[0])}", "the damped frequency "
+                    "reference is not biased by its numerical damping (0.01 %)"))
     for m in rows:
         tag = "default" if (m["h"], m["rho"], m["rtol"]) == dflt else "candidate"
         dt, df = _errors(m, ref)

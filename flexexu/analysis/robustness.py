@@ -656,9 +656,9 @@ def hold_growth(parameters: dict) -> GrowthResult:
 
 
 #: Modules the fork server of :func:`simulation_sweep` imports before it forks the workers:
-#: :mod:`flexexu.analysis.sweep_warmup` imports what :func:`hold_growth` uses and runs one short
+#: ``flexexu.analysis._sweep_warmup`` imports what :func:`hold_growth` uses and runs one short
 #: hold, so no worker pays the first-case costs (imports, compiled controller terms).
-SWEEP_WORKER_MODULES = ("flexexu.analysis.sweep_warmup",)
+SWEEP_WORKER_MODULES = ("flexexu.analysis._sweep_warmup",)
 
 
 def start_sweep_workers(wait: bool = False) -> None:

@@ -194,6 +194,8 @@ def computed_torque(model, qr, qr_dot, qf, qf_dot, q_des, qd_des, qdd_des, kp, k
     ``kp``, ``kv`` as (n_r, n_r) float matrices (C order)."""
     x = np.concatenate((qr, qf, qr_dot, qf_dot), dtype=float)
     ref = np.concatenate((q_des, qd_des, qdd_des), dtype=float)
+    kp = np.ascontiguousarray(kp, dtype=float)  # no copy for the controller's own gains
+    kv = np.ascontiguousarray(kv, dtype=float)
     res = _control()(x, ref, kp, kv, *packed(model))
     nr = model.nr
     return res[nr * nr + nr : -1] if res[-1] else None
@@ -252,7 +254,9 @@ def _ahead_of_time_kernel():
     for folder in _aot_dirs():
         path = folder / (name + suffix)
         if path.is_file():
-            return _load(name, path)
+            kernel = _load(name, path)
+            if kernel is not None:
+                return kernel
     for folder in _aot_dirs():
         try:
             folder.mkdir(parents=True, exist_ok=True)
@@ -288,6 +292,8 @@ def _build_and_load(folder: Path, name: str, suffix: str):
                                          env=env, timeout=1800)
                     log = run.stdout[-2000:] + run.stderr[-4000:]
                     ok = run.returncode == 0
+                except subprocess.TimeoutExpired:  # a slow machine: try again next time
+                    return None
                 except (subprocess.SubprocessError, OSError) as exc:
                     log, ok = str(exc), False
                 built = Path(tmp) / (name + suffix)
