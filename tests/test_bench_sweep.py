@@ -43,7 +43,7 @@ def test_parallel_sweep_equals_serial_bit_for_bit():
 
 
 def test_both_processes_take_cases_in_grid_order():
-    assert start_worker_server(wait=True) in (True, False)
+    assert start_worker_server(wait=True) is True  # the fork server is up before the cases
     xs = list(range(8))
     out = parameter_variation(_pid_case, {"x": xs}, processes=2, function_data={"offset": 1})
     assert [v for _, v in out] == [x * x + 1 for x in xs]  # in the order of the grid
@@ -81,9 +81,10 @@ def test_ideal_speedup_given_the_load():
 
 
 def test_parallel_capacity_is_a_positive_ratio():
-    # a measurement, not a speed: two busy loops deliver at most 2x the CPU per wall second
-    # of one on 2 cores (up to timer noise), and never nothing
+    # a measurement, not a speed: two busy loops deliver at most 2x the work per wall second
+    # of one on this 2-core machine (10 % for timer noise), and at least a tenth of it even
+    # when other jobs take both cores
     from flexexu.bench.peers import parallel_capacity
 
     c = parallel_capacity(loops=300_000)
-    assert 0.05 < c < 2.5
+    assert 0.1 < c <= 2.2
