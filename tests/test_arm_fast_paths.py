@@ -284,3 +284,24 @@ def test_simulate_arm_times_its_per_step_python():
     cpu = time.process_time() - c0
     assert timings["python_steps"] == 50
     assert 0.0 < timings["python_cpu_s"] < cpu
+
+
+def test_step_start_times_hit_the_tabulated_reference_grid():
+    # HelixJointReference.tabulate answers a call from its table only at exactly
+    # start + k * step (np.arange): the step start times the plant hands the law must be those
+    # floats, else every call would silently fall back to the closed-form evaluation
+    h = ClosedLoopSetup().step_size
+    ref = HelixJointReference(HelixTask())
+    ref.tabulate(h, 0.3)
+    plant = build_plant(ClosedLoopSetup(), ref.start)
+    times = []
+
+    def law(t, state):
+        times.append(t)
+        q, qd, _ = ref(t)
+        return 400.0 * (q - state.joint_angles) + 40.0 * (qd - state.joint_rates)
+
+    simulate_arm(plant, 0.3, torque_law=law, record_every=1000)
+    grid = np.arange(len(times)) * h
+    assert len(times) == round(0.3 / h)
+    assert times == grid.tolist()  # bit for bit, every step
