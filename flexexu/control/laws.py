@@ -279,23 +279,10 @@ class LagrangeControllerModel:
             out = self._compiled.alpha_beta(self.model, qr, qr_dot, qf, qf_dot)
             if out is not None:  # None: Mff not positive definite, LU below
                 return out
-        m = self.model
-        nr = self.n_joints
-        q = np.concatenate((qr, qf))
-        qd = np.concatenate((qr_dot, qf_dot))
-        t = m.dynamics(q, qd)
-        h = t.c + t.G + m.elastic_forces(q) + m.damping_forces(qd)
-        M = t.M
-        if self.n_flex == 0:
-            return M.copy(), h
-        from flexexu.reference.lagrange.controller_terms import spd_solve  # Cholesky (LAPACK)
+        from flexexu.reference.lagrange.controller_terms import computed_torque_terms_numpy
 
-        rhs = np.empty((self.n_flex, nr + 1))
-        rhs[:, :nr] = M[nr:, :nr]
-        rhs[:, nr] = h[nr:]
-        y = M[nr:, :nr].T @ spd_solve(M[nr:, nr:], rhs)
-        alpha = M[:nr, :nr] - y[:, :nr]
-        return 0.5 * (alpha + alpha.T), h[:nr] - y[:, nr]
+        return computed_torque_terms_numpy(self.model, np.concatenate((qr, qf)),
+                                           np.concatenate((qr_dot, qf_dot)))
 
     def computed_torque(self, qr, qr_dot, qf, qf_dot, q_des, qd_des, qdd_des, kp, kv):
         """The whole stage-I torque ``τ = α (q̈_d + Kp (q_d − q_r) + Kv (q̇_d − q̇_r)) + β``

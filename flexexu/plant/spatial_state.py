@@ -104,7 +104,7 @@ def _joint_angle_rate(parent, r_zero, child) -> tuple[float, float]:
 
 def _link_tip_values(length: float, hub, q, v, i) -> tuple:
     """Elastic tip state of a cable whose tip node's coordinates (r, r′) start at ``i``, as
-    13 floats in the order of ``_LINK_FIELDS`` (u_y, u_z, s_y/s_x, s_z/s_x, their rates,
+    13 floats (u_y, u_z, s_y/s_x, s_z/s_x, their rates,
     φz, φy, their rates, u_x)."""
     ph, vh, a, w = hub
     d0, d1, d2 = q[i] - ph[0], q[i + 1] - ph[1], q[i + 2] - ph[2]
@@ -167,7 +167,8 @@ def read_arm_state(model: Arm3DModel, configuration: str = "current",
                    time: float | None = None) -> ArmState:
     """Measured state of the chain (the arm).
 
-    Reads the system's ODE2 coordinate vector and its rates once (two calls into Exudyn) and
+    Reads the system's ODE2 coordinate vector and its rates once (two calls into Exudyn, a
+    third for the time when ``time`` is not given) and
     evaluates the kinematics in plain Python floats with the coordinate indices the builder
     stored (fast enough for every time step: the 3R arm in a few tens of µs); tests check
     it against Exudyn's node and joint outputs. The state's arrays are read-only views of
