@@ -108,16 +108,7 @@ def forward_kinematics(q, geometry: ArmGeometry | None = None) -> np.ndarray:
 def rigid_jacobian(q, geometry: ArmGeometry | None = None) -> np.ndarray:
     """∂X/∂q of the rigid arm (3, 3) [m/rad]."""
     g = geometry if geometry is not None else ArmGeometry()
-    t1, t2, t3 = (float(v) for v in q)
-    c1, s1 = math.cos(t1), math.sin(t1)
-    s2, c2 = math.sin(t2), math.cos(t2)
-    s23, c23 = math.sin(t2 + t3), math.cos(t2 + t3)
-    rho = g.l2 * c2 + g.l3 * c23
-    r2, r3 = -g.l2 * s2 - g.l3 * s23, -g.l3 * s23
-    z2, z3 = g.l2 * c2 + g.l3 * c23, g.l3 * c23
-    return np.array([[-s1 * rho, c1 * r2, c1 * r3],
-                     [c1 * rho, s1 * r2, s1 * r3],
-                     [0.0, z2, z3]])
+    return _jacobians(np.array([[float(v) for v in q]]), g)[0]
 
 
 def _jacobians(q: np.ndarray, g: ArmGeometry) -> np.ndarray:
