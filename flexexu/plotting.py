@@ -99,10 +99,10 @@ def plain_log_labels(axis) -> None:
 def save_png(fig, path: str | Path, dpi: int = DPI) -> Path:
     """Write ``fig`` as a PNG file at ``dpi`` and return its path.
 
-    Text is rendered without font hinting, which halves the cost of laying out and rendering
-    each glyph in matplotlib's FreeType text path (the bulk of drawing a labelled figure) at no
-    visible loss at this resolution. zlib level 1: about a third of the encoding time of the
-    default level 6 for files about 1.5 times larger. A figure from :func:`new_figure` needs no
+    Text is rendered without font hinting, which cuts the cost of laying out and rendering each
+    glyph in matplotlib's FreeType text path (the bulk of drawing a labelled figure) at no
+    visible loss at this resolution; zlib level 1 encodes faster than the default level 6 for
+    somewhat larger files (``benchmarks/figures_cpu.py`` measures both). A figure from :func:`new_figure` needs no
     closing; one made with :mod:`matplotlib.pyplot` still has to be closed by its caller.
 
     Parameters

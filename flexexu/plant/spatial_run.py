@@ -56,8 +56,7 @@ def _simulation_settings(solver: ArmSolverSettings, duration: float):
     s.timeIntegration.newton.useModifiedNewton = solver.modified_newton
     s.timeIntegration.adaptiveStep = False
     # sparse LU (Eigen) of the Newton matrix: the same Newton iterations and results to
-    # round-off as the dense default, and on the 3R arm (4 elements per link) about a sixth
-    # less CPU time for the whole closed-loop run
+    # round-off as the dense default, at less CPU time (flexexu bench, peer group)
     exu, _ = _exu()
     s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     return s

@@ -5,7 +5,7 @@ quadratic interpolation or secant steps, safeguarded by bisection, so the bracke
 least as fast as bisection and the convergence is superlinear for a simple root. The step
 rules are those of SciPy's ``brentq`` (whose C code follows Brent), so the roots agree with
 it; the module exists so that the clamped–mass frequency equation needs no ``scipy.optimize``
-import (≈ 0.4 s CPU at start-up).
+import (which would dominate a short run's start-up).
 """
 
 from __future__ import annotations

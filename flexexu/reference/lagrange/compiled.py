@@ -22,13 +22,13 @@ A model is packed into plain arrays once (:func:`packed`, cached on the model); 
 (:mod:`flexexu.reference.lagrange._jit_kernels`) take only arrays. Which compiled code runs:
 
 1. the control kernel built ahead of time as a small extension module (``numba.pycc``, built
-   once per installation in a child process — 10–15 s CPU, needs a C compiler — and kept in the
+   once per installation in a child process — seconds of CPU, needs a C compiler — and kept in the
    package's ``__pycache__`` or, if that is not writable, ``~/.cache/flexexu``; file named by a
-   hash of the kernels' source, numba and Python): later processes load it in a millisecond,
-   without importing numba;
+   hash of the kernels' source, numba and Python): later processes load it without importing numba;
 2. if that cannot be built (remembered in a ``.failed`` file beside it, holding the build's
    output; delete it to try again), numba's just-in-time dispatcher (``cache=True``): each
-   process then pays about 0.35 s CPU to import numba and load its cached code.
+   process then pays for importing numba and loading its cached code (the README's benchmark
+   section gives the numbers).
 
 ``FLEXEXU_JIT=njit`` skips 1; ``FLEXEXU_JIT=0`` (see
 :func:`flexexu.reference.lagrange.controller_terms.compiled_terms`) selects the numpy path.
@@ -280,7 +280,7 @@ def _build_and_load(folder: Path, name: str, suffix: str):
         if not path.is_file() and not failed.is_file():
             if sys.stderr is not None and sys.stderr.isatty():  # as progress lines: terminals only
                 print("flexexu: compiling the model-based controller's kernel once for this "
-                      f"installation (~15 s CPU) into {folder}", file=sys.stderr, flush=True)
+                      f"installation (about 15 s of CPU) into {folder}", file=sys.stderr, flush=True)
             with tempfile.TemporaryDirectory(dir=folder) as tmp:
                 root = str(Path(__file__).resolve().parents[3])  # the folder holding flexexu/
                 env = dict(os.environ, PYTHONWARNINGS="ignore",

@@ -112,7 +112,7 @@ def compiled_terms(jit: bool | None = None):
         if jit:
             raise InputError(f"jit = True needs the compiled kernels ({exc}); pass jit=False") from exc
         warnings.warn(f"compiled controller terms unavailable ({exc}): the numpy path runs "
-                      "(about 10x slower; FLEXEXU_JIT=0 silences this)", RuntimeWarning,
+                      "(slower; FLEXEXU_JIT=0 silences this)", RuntimeWarning,
                       stacklevel=2)
         return None
     return compiled
