@@ -111,15 +111,34 @@ def rigid_jacobian(q, geometry: ArmGeometry | None = None) -> np.ndarray:
     return _jacobians(np.array([[float(v) for v in q]]), g)[0]
 
 
-def _jacobians(q: np.ndarray, g: ArmGeometry) -> np.ndarray:
-    """:func:`rigid_jacobian` at each row of q (n, 3): (n, 3, 3) [m/rad]."""
-    t1, t2, t3 = q.T
-    c1, s1 = np.cos(t1), np.sin(t1)
-    s2, c2 = np.sin(t2), np.cos(t2)
-    s23, c23 = np.sin(t2 + t3), np.cos(t2 + t3)
+def _terms(t1, t2, t3, g: ArmGeometry, m):
+    """The trigonometric terms and Jacobian entries of the rigid arm at (θ1, θ2, θ3): floats
+    with ``m = math``, arrays with ``m = numpy``. Returns (c1, s1, c2, s2, c23, s23, ρ, r2,
+    r3, z2, z3): J = [[−s1 ρ, c1 r2, c1 r3], [c1 ρ, s1 r2, s1 r3], [0, z2, z3]]."""
+    c1, s1 = m.cos(t1), m.sin(t1)
+    s2, c2 = m.sin(t2), m.cos(t2)
+    s23, c23 = m.sin(t2 + t3), m.cos(t2 + t3)
     rho = g.l2 * c2 + g.l3 * c23
     r2, r3 = -g.l2 * s2 - g.l3 * s23, -g.l3 * s23
     z2, z3 = g.l2 * c2 + g.l3 * c23, g.l3 * c23
+    return c1, s1, c2, s2, c23, s23, rho, r2, r3, z2, z3
+
+
+def _jdot_terms(terms, w1, w2, w3, g: ArmGeometry) -> tuple:
+    """J̇ q̇ (3 values) from :func:`_terms` and the joint rates."""
+    c1, s1, c2, s2, c23, s23, rho = terms[:7]
+    w23 = w2 + w3
+    rho_t = -g.l2 * s2 * w2 - g.l3 * s23 * w23
+    rho_tt = -g.l2 * c2 * w2**2 - g.l3 * c23 * w23**2
+    zeta_tt = -g.l2 * s2 * w2**2 - g.l3 * s23 * w23**2
+    return (-c1 * w1**2 * rho - 2.0 * s1 * w1 * rho_t + c1 * rho_tt,
+            -s1 * w1**2 * rho + 2.0 * c1 * w1 * rho_t + s1 * rho_tt,
+            zeta_tt)
+
+
+def _jacobians(q: np.ndarray, g: ArmGeometry) -> np.ndarray:
+    """:func:`rigid_jacobian` at each row of q (n, 3): (n, 3, 3) [m/rad]."""
+    c1, s1, _, _, _, _, rho, r2, r3, z2, z3 = _terms(*q.T, g, np)
     zero = np.zeros_like(rho)
     return np.stack([np.stack([-s1 * rho, c1 * r2, c1 * r3], axis=-1),
                      np.stack([c1 * rho, s1 * r2, s1 * r3], axis=-1),
@@ -129,20 +148,7 @@ def _jacobians(q: np.ndarray, g: ArmGeometry) -> np.ndarray:
 def _jdot_qdot(q, qd, g: ArmGeometry) -> np.ndarray:
     """J̇ q̇: the tip acceleration of the rigid arm with q̈ = 0 [m/s²]."""
     t1, t2, t3 = (float(v) for v in q)
-    w1, w2, w3 = (float(v) for v in qd)
-    w23 = w2 + w3
-    c1, s1 = math.cos(t1), math.sin(t1)
-    s2, c2 = math.sin(t2), math.cos(t2)
-    s23, c23 = math.sin(t2 + t3), math.cos(t2 + t3)
-    rho = g.l2 * c2 + g.l3 * c23
-    rho_t = -g.l2 * s2 * w2 - g.l3 * s23 * w23
-    rho_tt = -g.l2 * c2 * w2**2 - g.l3 * c23 * w23**2
-    zeta_tt = -g.l2 * s2 * w2**2 - g.l3 * s23 * w23**2
-    return np.array([
-        -c1 * w1**2 * rho - 2.0 * s1 * w1 * rho_t + c1 * rho_tt,
-        -s1 * w1**2 * rho + 2.0 * c1 * w1 * rho_t + s1 * rho_tt,
-        zeta_tt,
-    ])
+    return np.array(_jdot_terms(_terms(t1, t2, t3, g, math), *(float(v) for v in qd), g))
 
 
 def inverse_kinematics(point, geometry: ArmGeometry | None = None, elbow: str = "up") -> np.ndarray:
@@ -201,31 +207,16 @@ def joint_accelerations(q, qd, acceleration, geometry: ArmGeometry | None = None
     return np.linalg.solve(rigid_jacobian(q, g), rhs)
 
 
-class _Ops:
-    """sin and cos for the closed-form rate formulas: math's for floats, numpy's for arrays
-    (the same formulas serve the per-step and the tabulated reference)."""
-
-    def __init__(self, lib) -> None:
-        self.sin, self.cos = lib.sin, lib.cos
-
-
-_MATH, _NUMPY = _Ops(math), _Ops(np)
-
-
-def _path_rates(t1, t2, t3, v, acc, g: ArmGeometry, m: _Ops):
+def _path_rates(t1, t2, t3, v, acc, g: ArmGeometry, m):
     """(q̇, q̈) in closed form at joint angles (t1, t2, t3) from the tip's Ẋ and Ẍ (3-sequences
-    of floats, or of arrays with ``m = _NUMPY``); the planar block's det = l2 l3 sin θ3 must
+    of floats with ``m = math``, or of arrays with ``m = numpy``); the planar block's det = l2 l3 sin θ3 must
     not vanish (the callers check θ3).
 
     q̇1 = (−s1 Ẋx + c1 Ẋy)/ρ (the tangential row of J); (q̇2, q̇3) solve the radial and
     vertical rows ``[[r2, r3], [z2, z3]]``; q̈ the same with Ẍ − J̇ q̇.
     """
-    c1, s1 = m.cos(t1), m.sin(t1)
-    s2, c2 = m.sin(t2), m.cos(t2)
-    s23, c23 = m.sin(t2 + t3), m.cos(t2 + t3)
-    rho = g.l2 * c2 + g.l3 * c23
-    r2, r3 = -g.l2 * s2 - g.l3 * s23, -g.l3 * s23
-    z2, z3 = g.l2 * c2 + g.l3 * c23, g.l3 * c23
+    terms = _terms(t1, t2, t3, g, m)
+    c1, s1, _, _, _, _, rho, r2, r3, z2, z3 = terms
     det = r2 * z3 - r3 * z2
 
     def solve(bx, by, bz):
@@ -233,14 +224,8 @@ def _path_rates(t1, t2, t3, v, acc, g: ArmGeometry, m: _Ops):
         return ((c1 * by - s1 * bx) / rho, (br * z3 - r3 * bz) / det, (r2 * bz - z2 * br) / det)
 
     w1, w2, w3 = solve(v[0], v[1], v[2])
-    w23 = w2 + w3
-    rho_t = -g.l2 * s2 * w2 - g.l3 * s23 * w23
-    rho_tt = -g.l2 * c2 * w2**2 - g.l3 * c23 * w23**2
-    zeta_tt = -g.l2 * s2 * w2**2 - g.l3 * s23 * w23**2
-    # J̇ q̇ (as _jdot_qdot)
-    jx = -c1 * w1**2 * rho - 2.0 * s1 * w1 * rho_t + c1 * rho_tt
-    jy = -s1 * w1**2 * rho + 2.0 * c1 * w1 * rho_t + s1 * rho_tt
-    return (w1, w2, w3), solve(acc[0] - jx, acc[1] - jy, acc[2] - zeta_tt)
+    jx, jy, jz = _jdot_terms(terms, w1, w2, w3, g)
+    return (w1, w2, w3), solve(acc[0] - jx, acc[1] - jy, acc[2] - jz)
 
 
 def _joint_path(x, v, acc, g: ArmGeometry, elbow: str) -> tuple[tuple, tuple, tuple]:
@@ -248,7 +233,7 @@ def _joint_path(x, v, acc, g: ArmGeometry, elbow: str) -> tuple[tuple, tuple, tu
     t1, t2, t3 = _inverse(x[0], x[1], x[2], g, elbow, x)
     if t3 == 0.0 or abs(t3) == math.pi:
         raise InputError(f"point = {x!r} is at an elbow singularity (sin θ3 = 0)")
-    qd, qdd = _path_rates(t1, t2, t3, v, acc, g, _MATH)
+    qd, qdd = _path_rates(t1, t2, t3, v, acc, g, math)
     return (t1, t2, t3), qd, qdd
 
 
@@ -267,7 +252,7 @@ def _joint_path_arrays(x, v, acc, g: ArmGeometry, elbow: str) -> tuple:
     t1 = np.arctan2(py, px)
     if np.any((t3 == 0.0) | (np.abs(t3) == math.pi)):
         raise InputError("the path reaches an elbow singularity (sin θ3 = 0)")
-    qd, qdd = _path_rates(t1, t2, t3, v.T, acc.T, g, _NUMPY)
+    qd, qdd = _path_rates(t1, t2, t3, v.T, acc.T, g, np)
     return (np.column_stack([t1, t2, t3]), np.column_stack(qd), np.column_stack(qdd))
 
 
