@@ -502,17 +502,23 @@ class ChainModel:
         J3 = J.reshape(P, 3, n)
         if qd is None:
             return J3, rho, None
-        Z[:, 4:7] = J3 @ qd
-        Ad = self._Ad
-        Ad[0].reshape(3, n)[:] = sc.Tbar_rate.T
-        Ad[1:4] = (self._neg_eps_bac @ sc.W_rate.T).reshape(3, 3 * n)
-        Ad[4:7] = A[1:]
-        Jd = (Z @ Ad) * self._mask_flat
+        Jd = self._screw_jdot(sc, J3, qd, Z, A)
         if self._n_own:
             wf = sc.omega[self._own_frame]
             A_own.flat[self._own_flat] = _cross(wf, V).ravel()
             Jd += self._coef @ A_own
         return J3, rho, Jd.reshape(P, 3, n)
+
+    def _screw_jdot(self, sc: ScrewSet, J3, qd, Z, A) -> np.ndarray:
+        """The screw part of J̇_p (P, 3N), column k ``z0 Ṫbar_k − ρ̇ × W_k − ρ × Ẇ_k``, from
+        the work arrays ``Z`` (``Z[:, :4]`` filled) and ``A`` of :meth:`_particles`."""
+        n = self.n
+        Z[:, 4:7] = J3 @ qd
+        Ad = self._Ad
+        Ad[0].reshape(3, n)[:] = sc.Tbar_rate.T
+        Ad[1:4] = (self._neg_eps_bac @ sc.W_rate.T).reshape(3, 3 * n)
+        Ad[4:7] = A[1:]
+        return (Z @ Ad) * self._mask_flat
 
     # ------------------------------------------------------------ dynamics
     def mass_matrix(self, q) -> np.ndarray:

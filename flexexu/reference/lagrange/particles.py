@@ -53,12 +53,7 @@ def stiffened_rest(model, sc: ScrewSet, qd, J, Z, A, hq, rho):
     J3 = J.reshape(P, 3, n)
     if qd is None:
         return J3, rho, None
-    Z[:, 4:7] = J3 @ qd
-    Ad = model._Ad
-    Ad[0].reshape(3, n)[:] = sc.Tbar_rate.T
-    Ad[1:4] = (model._neg_eps_bac @ sc.W_rate.T).reshape(3, 3 * n)
-    Ad[4:7] = A[1:]
-    Jd = (Z @ Ad) * model._mask_flat
+    Jd = model._screw_jdot(sc, J3, qd, Z, A)
     WV = _cross(sc.omega[model._own_frame2], VV)
     model._A_Jd.flat[model._own_flat3] = np.concatenate((WV.ravel(), VV[n_own:].ravel()))
     np.negative(model._hcoef @ qd[model._own_cols], out=L3[:, 2 * n_own :])
