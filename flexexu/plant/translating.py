@@ -292,6 +292,19 @@ def _hub_fields(h: TranslatingHandles, q_sys, idx, s_hub):
     return out
 
 
+def _state_recorder(h: TranslatingHandles, record: dict):
+    """``store(mbs, t)``: append t, the ODE2 coordinates and rates and the slider's sliding
+    coordinate to ``record["t" | "q" | "v" | "s"]``; returns the AE coordinates."""
+    def store(mbs_, t):
+        record["t"].append(t)
+        record["q"].append(np.array(mbs_.systemData.GetODE2Coordinates()))
+        record["v"].append(np.array(mbs_.systemData.GetODE2Coordinates_t()))
+        record["s"].append(float(mbs_.GetObjectOutput(h.slider,
+                                                      exu.OutputVariableType.SlidingCoordinate)))
+        return mbs_.systemData.GetAECoordinates()
+    return store
+
+
 def _settings(end_time: float, step: float, rho: float) -> exu.SimulationSettings:
     ss = quiet_settings()
     ti = ss.timeIntegration
@@ -358,13 +371,10 @@ def simulate_translating_plant(link: TranslatingLink, profile: LengthProfile,
     h = build_translating(mbs, link, profile, elements, tip_amplitudes, refinement)
     record = {"t": [], "q": [], "v": [], "s": [], "f": []}
     ae_rows = None
+    store_state = _state_recorder(h, record)
 
     def store(mbs_, t):
-        record["t"].append(t)
-        record["q"].append(np.array(mbs_.systemData.GetODE2Coordinates()))
-        record["v"].append(np.array(mbs_.systemData.GetODE2Coordinates_t()))
-        record["s"].append(float(mbs_.GetObjectOutput(h.slider, exu.OutputVariableType.SlidingCoordinate)))
-        ae = mbs_.systemData.GetAECoordinates()
+        ae = store_state(mbs_, t)
         record["f"].append((ae[ae_rows[0]], ae[ae_rows[1]]))   # drive λ, clamp moment μ
 
     line = start_progress("translating link", 0.0, end)  # None unless progress is reported

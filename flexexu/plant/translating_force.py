@@ -28,7 +28,8 @@ import numpy as np
 from flexexu._checks import require_positive
 from flexexu.errors import InputError, SolverError
 from flexexu.plant.settings import quiet_exudyn
-from flexexu.plant.translating import _energies, _hub_fields, _settings, build_translating
+from flexexu.plant.translating import (_energies, _hub_fields, _settings, _state_recorder,
+                                       build_translating)
 from flexexu.reference.translating import LengthProfile, TranslatingLink
 from flexexu.reference.translating_force import _force_function
 from flexexu.results import TimeResponse
@@ -92,13 +93,10 @@ def simulate_translating_force_plant(link: TranslatingLink, force, l_start: floa
     record = {"t": [], "q": [], "v": [], "s": [], "mu": []}
     rows = None
 
+    store_state = _state_recorder(h, record)
+
     def store(mbs_, t):
-        record["t"].append(t)
-        record["q"].append(np.array(mbs_.systemData.GetODE2Coordinates()))
-        record["v"].append(np.array(mbs_.systemData.GetODE2Coordinates_t()))
-        record["s"].append(float(mbs_.GetObjectOutput(
-            h.slider, exu.OutputVariableType.SlidingCoordinate)))
-        record["mu"].append(mbs_.systemData.GetAECoordinates()[rows])
+        record["mu"].append(store_state(mbs_, t)[rows])
         if eshelby:
             eshelby_now[0] = record["mu"][-1] * _hub_fields(
                 h, record["q"][-1][None, :], idx, [record["s"][-1]])[0]
