@@ -226,17 +226,17 @@ def expected_duration(opts: dict) -> float:
 def _compile_bytecode() -> str:
     """Compile flexexu's bytecode cache, as ``pip install`` does for a wheel: in a source
     checkout run with ``PYTHONDONTWRITEBYTECODE`` set, every child process of the peer group
-    would otherwise recompile the ~60 modules it imports (~0.1 s CPU each time), a cost no
-    installed copy has. Returns what was done (reported with the machine)."""
+    would otherwise recompile the ~60 modules it imports each time, a cost no installed copy
+    has. Writes the ``.pyc`` files into the package's ``__pycache__`` folders (also in a
+    checkout). Returns what was done (reported with the machine)."""
     import compileall
     from pathlib import Path
 
     package = Path(__file__).resolve().parents[1]
-    try:
-        ok = compileall.compile_dir(str(package), quiet=2, workers=1)
-    except OSError as exc:  # read-only installation: it has its bytecode from pip
-        return f"not compiled ({exc.__class__.__name__})"
-    return f"compiled ({package})" if ok else "compiled with errors"
+    # compile_dir reports files it cannot write (a read-only installation, which has its
+    # bytecode from pip) by returning False, it does not raise
+    ok = compileall.compile_dir(str(package), quiet=2, workers=1)
+    return f"compiled ({package})" if ok else "compiled with errors (read-only?)"
 
 
 def _warm_imports() -> None:
